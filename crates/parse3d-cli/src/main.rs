@@ -1,0 +1,26 @@
+//! The `parse3d` command-line tool: a thin layer over the parse3d library crates.
+//!
+//! Each subcommand lives in its own module under `commands/`; this file only
+//! parses arguments and turns any error into one line on stderr and a
+//! non-zero exit status.
+
+mod commands;
+
+use clap::Parser;
+
+/// parse3d: 3D parsing of indoor scenes from a single image.
+#[derive(Parser)]
+#[command(name = "parse3d", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: commands::Command,
+}
+
+fn main() {
+    let cli = Cli::parse();
+    if let Err(err) = commands::run(cli.command) {
+        let msg = format!("{err:#}").replace('\n', " ");
+        eprintln!("parse3d: error: {msg}");
+        std::process::exit(1);
+    }
+}

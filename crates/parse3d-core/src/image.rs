@@ -1,0 +1,227 @@
+//! Interleaved images (row-major, channels last) and their PNG/JPEG I/O.
+
+use std::path::Path;
+
+use crate::CoreError;
+
+/// An image of `height` rows of `width` pixels with `channels` interleaved
+/// values each, stored row-major: value `c` of pixel `(x, y)` is at
+/// `(y * width + x) * channels + c`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image<T> {
+    width: usize,
+    height: usize,
+    channels: usize,
+    data: Vec<T>,
+}
+
+impl<T: Copy + Default> Image<T> {
+    /// An image filled with `T::default()`.
+    pub fn new(width: usize, height: usize, channels: usize) -> Self {
+        Self { width, height, channels, data: vec![T::default(); width * height * channels] }
+    }
+}
+
+impl<T> Image<T> {
+    /// Wraps `data`, which must hold exactly `width * height * channels` values.
+    pub fn from_vec(width: usize, height: usize, channels: usize, data: Vec<T>) -> Result<Self, CoreError> {
+        if channels == 0 {
+            return Err(CoreError::shape("image", "at least one channel", "0 channels"));
+        }
+        if data.len() != width * height * channels {
+            return Err(CoreError::shape(
+                "image data",
+                format!("{width} x {height} x {channels} = {} values", width * height * channels),
+                format!("{} values", data.len()),
+            ));
+        }
+        Ok(Self { width, height, channels, data })
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// Values per pixel.
+    pub fn channels(&self) -> usize {
+        self.channels
+    }
+
+    /// All values, row-major, channels last.
+    pub fn data(&self) -> &[T] {
+        &self.data
+    }
+
+    /// All values, mutable.
+    pub fn data_mut(&mut self) -> &mut [T] {
+        &mut self.data
+    }
+
+    /// The underlying buffer.
+    pub fn into_vec(self) -> Vec<T> {
+        self.data
+    }
+
+    /// The values of pixel `(x, y)`.
+    #[inline]
+    pub fn pixel(&self, x: usize, y: usize) -> &[T] {
+        let o = (y * self.width + x) * self.channels;
+        &self.data[o..o + self.channels]
+    }
+
+    /// The values of row `y`.
+    #[inline]
+    pub fn row(&self, y: usize) -> &[T] {
+        let n = self.width * self.channels;
+        &self.data[y * n..(y + 1) * n]
+    }
+
+    /// True when the image has no pixels.
+    pub fn is_empty(&self) -> bool {
+        self.data.is_empty()
+    }
+}
+
+impl Image<u8> {
+    /// Values scaled to [0, 1].
+    pub fn to_f32(&self) -> Image<f32> {
+        Image {
+            width: self.width,
+            height: self.height,
+            channels: self.channels,
+            data: self.data.iter().map(|&v| v as f32 / 255.0).collect(),
+        }
+    }
+}
+
+impl Image<f32> {
+    /// Values in [0, 1] scaled to u8 with rounding; out-of-range values are
+    /// clamped and NaN becomes 0.
+    pub fn to_u8(&self) -> Image<u8> {
+        Image {
+            width: self.width,
+            height: self.height,
+            channels: self.channels,
+            data: self
+                .data
+                .iter()
+                .map(|&v| if v.is_nan() { 0 } else { (v * 255.0).round().clamp(0.0, 255.0) as u8 })
+                .collect(),
+        }
+    }
+
+    /// Fails with the first non-finite value, naming `what`.
+    pub fn check_finite(&self, what: &str) -> Result<(), CoreError> {
+        crate::error::check_finite_f32(what, &self.data)
+    }
+}
+
+/// Reads a PNG or JPEG file as 8-bit RGB.
+pub fn load_rgb8(path: &Path) -> Result<Image<u8>, CoreError> {
+    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
+    decode_rgb8(&bytes, path)
+}
+
+/// Decodes PNG or JPEG bytes (named by `path` in errors) as 8-bit RGB.
+pub fn decode_rgb8(bytes: &[u8], path: &Path) -> Result<Image<u8>, CoreError> {
+    if bytes.is_empty() {
+        return Err(CoreError::format(path, "image", "the file is empty"));
+    }
+    let img = image::load_from_memory(bytes)
+        .map_err(|e| CoreError::format(path, "PNG or JPEG image", e.to_string()))?
+        .into_rgb8();
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    Image::from_vec(w, h, 3, img.into_raw())
+}
+
+/// Writes a 1-, 3- or 4-channel 8-bit image as PNG, atomically.
+pub fn save_png(img: &Image<u8>, path: &Path) -> Result<(), CoreError> {
+    let color = match img.channels() {
+        1 => image::ExtendedColorType::L8,
+        3 => image::ExtendedColorType::Rgb8,
+        4 => image::ExtendedColorType::Rgba8,
+        c => return Err(CoreError::shape("PNG image", "1, 3 or 4 channels", format!("{c} channels"))),
+    };
+    let mut buf = Vec::new();
+    image::ImageEncoder::write_image(
+        image::codecs::png::PngEncoder::new(&mut buf),
+        img.data(),
+        img.width() as u32,
+        img.height() as u32,
+        color,
+    )
+    .map_err(|e| CoreError::format(path, "PNG", e.to_string()))?;
+    crate::io::write_atomic(path, &buf)
+}
+
+/// Writes a 16-bit single-channel image as PNG, atomically.
+pub fn save_png16(img: &Image<u16>, path: &Path) -> Result<(), CoreError> {
+    if img.channels() != 1 {
+        return Err(CoreError::shape("16-bit PNG image", "1 channel", format!("{} channels", img.channels())));
+    }
+    let bytes: Vec<u8> = img.data().iter().flat_map(|v| v.to_be_bytes()).collect();
+    let mut buf = Vec::new();
+    image::ImageEncoder::write_image(
+        image::codecs::png::PngEncoder::new(&mut buf),
+        &bytes,
+        img.width() as u32,
+        img.height() as u32,
+        image::ExtendedColorType::L16,
+    )
+    .map_err(|e| CoreError::format(path, "PNG", e.to_string()))?;
+    crate::io::write_atomic(path, &buf)
+}
+
+/// Reads a 16-bit (or 8-bit, widened) single-channel PNG, e.g. a depth map.
+pub fn load_gray16(path: &Path) -> Result<Image<u16>, CoreError> {
+    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
+    if bytes.is_empty() {
+        return Err(CoreError::format(path, "image", "the file is empty"));
+    }
+    let img =
+        image::load_from_memory(&bytes).map_err(|e| CoreError::format(path, "PNG image", e.to_string()))?.into_luma16();
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    Image::from_vec(w, h, 1, img.into_raw())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn png_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.png");
+        let data: Vec<u8> = (0..4 * 3 * 3).map(|v| (v * 7) as u8).collect();
+        let img = Image::from_vec(4, 3, 3, data).unwrap();
+        save_png(&img, &p).unwrap();
+        assert_eq!(load_rgb8(&p).unwrap(), img);
+    }
+
+    #[test]
+    fn truncated_and_empty_files_are_format_errors() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.png");
+        let img = Image::from_vec(8, 8, 3, vec![9u8; 192]).unwrap();
+        save_png(&img, &p).unwrap();
+        let bytes = std::fs::read(&p).unwrap();
+        std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+        assert!(matches!(load_rgb8(&p), Err(CoreError::Format { .. })));
+        std::fs::write(&p, b"").unwrap();
+        assert!(matches!(load_rgb8(&p), Err(CoreError::Format { .. })));
+        std::fs::write(&p, b"not an image at all").unwrap();
+        assert!(matches!(load_rgb8(&p), Err(CoreError::Format { .. })));
+    }
+
+    #[test]
+    fn wrong_length_is_a_shape_error() {
+        assert!(Image::from_vec(2, 2, 3, vec![0u8; 11]).is_err());
+        assert!(Image::<u8>::from_vec(2, 2, 0, vec![]).is_err());
+    }
+}

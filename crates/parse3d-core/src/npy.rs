@@ -1,0 +1,132 @@
+//! Reading and writing NumPy `.npy` arrays of little-endian f32/f64 (C order).
+
+use std::path::Path;
+
+use crate::CoreError;
+
+/// A dense f32 array with its shape, as read from or written to `.npy`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NpyArray {
+    /// The shape, outermost first.
+    pub shape: Vec<usize>,
+    /// The values in C (row-major) order.
+    pub data: Vec<f32>,
+}
+
+/// Reads a `.npy` file holding `<f4` or `<f8` values (f8 is narrowed to f32).
+pub fn read_npy(path: &Path) -> Result<NpyArray, CoreError> {
+    let bytes = std::fs::read(path).map_err(|e| CoreError::io(path, e))?;
+    parse_npy(&bytes, path)
+}
+
+/// Parses `.npy` bytes; `path` names the input in errors.
+pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<NpyArray, CoreError> {
+    let bad = |d: &str| CoreError::format(path, "NPY", d.to_string());
+    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+        return Err(bad("missing the \\x93NUMPY magic"));
+    }
+    let major = bytes[6];
+    let (hlen, hstart) = match major {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        2 | 3 => {
+            if bytes.len() < 12 {
+                return Err(bad("truncated header"));
+            }
+            (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12)
+        }
+        v => return Err(bad(&format!("unsupported format version {v}"))),
+    };
+    let header = bytes.get(hstart..hstart + hlen).ok_or_else(|| bad("truncated header"))?;
+    let header = std::str::from_utf8(header).map_err(|_| bad("header is not text"))?;
+    let field = |key: &str| -> Option<&str> {
+        let at = header.find(&format!("'{key}'"))?;
+        Some(header[at + key.len() + 2..].trim_start().trim_start_matches(':').trim_start())
+    };
+    let descr = field("descr").ok_or_else(|| bad("no 'descr'"))?;
+    let elem = if descr.starts_with("'<f4'") {
+        4
+    } else if descr.starts_with("'<f8'") {
+        8
+    } else {
+        return Err(bad(&format!("dtype must be little-endian float32 or float64, header says {header}")));
+    };
+    let fortran = field("fortran_order").ok_or_else(|| bad("no 'fortran_order'"))?;
+    if fortran.starts_with("True") {
+        return Err(bad("Fortran-ordered arrays are not supported; save with np.ascontiguousarray"));
+    }
+    let shape_s = field("shape").ok_or_else(|| bad("no 'shape'"))?;
+    let close = shape_s.find(')').ok_or_else(|| bad("malformed shape"))?;
+    let shape: Vec<usize> = shape_s[1..close]
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse::<usize>().map_err(|_| bad("malformed shape")))
+        .collect::<Result<_, _>>()?;
+    let n: usize = shape.iter().product();
+    let body = &bytes[hstart + hlen..];
+    if body.len() != n * elem {
+        return Err(bad(&format!("expected {} data bytes for shape {shape:?}, found {}", n * elem, body.len())));
+    }
+    let data = if elem == 4 {
+        body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
+    } else {
+        body.chunks_exact(8)
+            .map(|c| f64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]) as f32)
+            .collect()
+    };
+    Ok(NpyArray { shape, data })
+}
+
+/// Encodes an f32 array as `.npy` (version 1.0) bytes.
+pub fn encode_npy(shape: &[usize], data: &[f32]) -> Result<Vec<u8>, CoreError> {
+    let n: usize = shape.iter().product();
+    if n != data.len() {
+        return Err(CoreError::shape(
+            "npy data",
+            format!("{n} values for shape {shape:?}"),
+            format!("{} values", data.len()),
+        ));
+    }
+    let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
+    let shape_s = if dims.len() == 1 { format!("({},)", dims[0]) } else { format!("({})", dims.join(", ")) };
+    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': {shape_s}, }}");
+    let total = 10 + header.len() + 1;
+    header.push_str(&" ".repeat((64 - total % 64) % 64));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + 4 * data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for v in data {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    Ok(out)
+}
+
+/// Writes an f32 array as `.npy`, atomically.
+pub fn write_npy(path: &Path, shape: &[usize], data: &[f32]) -> Result<(), CoreError> {
+    crate::io::write_atomic(path, &encode_npy(shape, data)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        let data: Vec<f32> = (0..24).map(|v| v as f32 * 0.5).collect();
+        let bytes = encode_npy(&[2, 3, 4], &data).unwrap();
+        assert_eq!((bytes.len() - 96) % 4, 0);
+        let a = parse_npy(&bytes, Path::new("x.npy")).unwrap();
+        assert_eq!(a.shape, vec![2, 3, 4]);
+        assert_eq!(a.data, data);
+    }
+
+    #[test]
+    fn truncated_is_an_error() {
+        let bytes = encode_npy(&[5], &[1.0; 5]).unwrap();
+        assert!(parse_npy(&bytes[..bytes.len() - 1], Path::new("x.npy")).is_err());
+        assert!(parse_npy(b"", Path::new("x.npy")).is_err());
+        assert!(parse_npy(&bytes[..20], Path::new("x.npy")).is_err());
+    }
+}

@@ -1,0 +1,10 @@
+//! Equirectangular panorama geometry: pixel/ray conversions, rotation,
+//! perspective and cubemap views, line segments, Manhattan vanishing
+//! directions, alignment, line maps, and a synthetic-room generator.
+//!
+//! Frames and signs: see `CONVENTIONS.md`, "Panorama (equirectangular) frame".
+
+pub mod error;
+
+pub use error::PanoError;
+pub use parse3d_core::equirect as coords;

@@ -1,0 +1,15 @@
+//! Conversions between numpy arrays and parse3d types, and from library
+//! errors to Python exceptions (ValueError for bad input, OSError for files).
+
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+use parse3d_core::CoreError;
+
+/// Maps a core error to `OSError` (files) or `ValueError` (everything else).
+pub fn core_err(e: CoreError) -> PyErr {
+    match e {
+        CoreError::Io { .. } => PyOSError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}

@@ -1,0 +1,17 @@
+//! The `parse3d._native` Python extension: numpy conversion around the parse3d
+//! library crates. No algorithm lives here.
+
+use pyo3::prelude::*;
+
+mod convert;
+mod geometry;
+mod geometry_cloud;
+mod geometry_mesh;
+
+/// The native module; `python/parse3d` arranges it into submodules.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    geometry::register(m)?;
+    Ok(())
+}

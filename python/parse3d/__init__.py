@@ -1,0 +1,11 @@
+"""parse3d: 3D scene and object parsing from a single image.
+
+The heavy lifting happens in Rust (``parse3d._native``); this package only
+arranges it into submodules. Frames, units and signs: see CONVENTIONS.md.
+"""
+
+from . import _native, geometry
+
+__version__: str = _native.__version__
+
+__all__ = ["__version__", "geometry"]

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Runs every check and test of parse3d: formatting, clippy, all Rust tests (unit, integration,
+# doc), then builds and installs the Python wheel and runs pytest. This is what CI runs.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/setup.sh
+export ORT_DYLIB_PATH="${ORT_DYLIB_PATH:-$(.venv/bin/python scripts/ort_lib.py)}"
+
+echo "== cargo fmt"
+cargo fmt --all -- --check
+echo "== cargo clippy"
+cargo clippy --workspace --all-targets --quiet -- -D warnings
+echo "== cargo test"
+cargo test --workspace --quiet
+echo "== python wheel"
+rm -rf target/wheels
+(cd python && ../.venv/bin/maturin build --release --quiet -o ../target/wheels)
+.venv/bin/python -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/parse3d-*.whl
+echo "== pytest"
+(cd python/tests && ../../.venv/bin/python -m pytest -q)

@@ -1,1 +1,22 @@
-//! placeholder
+//! Point clouds: kd-tree search, normals, down-sampling, outlier removal,
+//! RANSAC planes, ICP registration, Chamfer/F-score/EMD metrics, mesh
+//! voxelisation and surface-to-surface distance.
+//!
+//! Points are `[f32; 3]` in metres; solvers work in `f64` (see CONVENTIONS.md,
+//! "Units and types"). Transforms are `target_from_source` 4x4 matrices,
+//! row-major (CONVENTIONS.md, "Transforms").
+
+pub mod downsample;
+pub mod emd;
+pub mod error;
+pub mod icp;
+pub mod kdtree;
+mod linalg;
+pub mod metrics;
+pub mod normals;
+pub mod outliers;
+pub mod ransac;
+
+pub use error::{CloudError, Pose};
+pub use kdtree::{KdTree, Neighbours};
+pub use linalg::IDENTITY;

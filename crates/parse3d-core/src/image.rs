@@ -142,6 +142,15 @@ pub fn decode_rgb8(bytes: &[u8], path: &Path) -> Result<Image<u8>, CoreError> {
 
 /// Writes a 1-, 3- or 4-channel 8-bit image as PNG, atomically.
 pub fn save_png(img: &Image<u8>, path: &Path) -> Result<(), CoreError> {
+    let buf = encode_png(img).map_err(|e| match e {
+        CoreError::Format { format, detail, .. } => CoreError::format(path, format, detail),
+        other => other,
+    })?;
+    crate::io::write_atomic(path, &buf)
+}
+
+/// Encodes a 1-, 3- or 4-channel 8-bit image as PNG bytes in memory.
+pub fn encode_png(img: &Image<u8>) -> Result<Vec<u8>, CoreError> {
     let color = match img.channels() {
         1 => image::ExtendedColorType::L8,
         3 => image::ExtendedColorType::Rgb8,
@@ -156,8 +165,8 @@ pub fn save_png(img: &Image<u8>, path: &Path) -> Result<(), CoreError> {
         img.height() as u32,
         color,
     )
-    .map_err(|e| CoreError::format(path, "PNG", e.to_string()))?;
-    crate::io::write_atomic(path, &buf)
+    .map_err(|e| CoreError::format("<memory>", "PNG", e.to_string()))?;
+    Ok(buf)
 }
 
 /// Writes a 16-bit single-channel image as PNG, atomically.

@@ -1,1 +1,17 @@
-//! placeholder
+//! Networks through ONNX Runtime (`ort`): finding and loading the runtime,
+//! sessions, the model contracts parse3d's layout networks follow, image
+//! pre-processing, and the network-driven layout pipeline.
+//!
+//! Frames and signs of network outputs: see `CONVENTIONS.md`, "Panorama
+//! (equirectangular) frame" (HorizonNet `bon`). The contracts are documented
+//! in `MODELS.md`.
+
+pub mod contract;
+pub mod error;
+pub mod preprocess;
+pub mod runtime;
+pub mod session;
+
+pub use contract::{Binding, ContractKind, Overrides};
+pub use error::InferError;
+pub use session::{Model, ModelInfo, SessionOptions};

@@ -21,4 +21,31 @@ pub enum LayoutError {
     /// below the ceiling, both finite.
     #[error("invalid room heights: {0}")]
     Heights(String),
+    /// A list of panorama corners (label_cor order: ceiling then floor pixel of
+    /// each wall-wall boundary) is unusable. Each pair needs finite pixel
+    /// coordinates, the ceiling corner above the horizon and the floor corner
+    /// below it; fix or drop the offending corner.
+    #[error("{what}: {detail}")]
+    Corners {
+        /// The corner list at fault, e.g. "ground-truth corners".
+        what: String,
+        /// What was expected and what was found.
+        detail: String,
+    },
+    /// A fitter found no corner evidence: the wall-wall (corner) signal has no
+    /// prominent peak. Check that the right network output was passed (after
+    /// the sigmoid), or fit with the cuboid mode, which needs only the
+    /// boundaries.
+    #[error("{what}: no corner evidence (no prominent wall-wall peak); use the cuboid mode or check the input")]
+    NoCornerEvidence {
+        /// The corner signal at fault.
+        what: String,
+    },
+}
+
+impl LayoutError {
+    /// A [`LayoutError::Corners`].
+    pub fn corners(what: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self::Corners { what: what.into(), detail: detail.into() }
+    }
 }

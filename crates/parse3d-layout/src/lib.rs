@@ -3,8 +3,15 @@
 //!
 //! Frames: see `CONVENTIONS.md`, "Room layout frame".
 
+pub mod corners;
 pub mod error;
+pub mod fit;
+pub mod maps;
+pub mod metrics;
+pub mod polygon;
 pub mod room;
+pub mod synth_outputs;
 
 pub use error::LayoutError;
-pub use room::Layout;
+pub use metrics::{LayoutMetrics, evaluate};
+pub use room::{Layout, Orientation};

@@ -1,6 +1,30 @@
-//! The room layout: a floor polygon with floor and ceiling heights.
+//! The room layout: a floor polygon with floor and ceiling heights, and its
+//! measurements (areas, wall lengths, Manhattan and simplicity checks).
+//!
+//! ```
+//! use parse3d_layout::Layout;
+//! let room = Layout::new(vec![[-2.0, -1.0], [-2.0, 3.0], [1.0, 3.0], [1.0, -1.0]], 1.6, 1.2).unwrap();
+//! assert!((room.floor_area_m2() - 12.0).abs() < 1e-12);
+//! assert!((room.perimeter_m() - 14.0).abs() < 1e-12);
+//! assert!(room.is_manhattan(1f64.to_radians()) && room.is_simple());
+//! assert!((room.room_height_m() - 2.8).abs() < 1e-12);
+//! ```
 
 use crate::LayoutError;
+use crate::polygon;
+
+/// The winding of a floor polygon seen from above (z up, see `CONVENTIONS.md`,
+/// "Room layout frame"). Corners in label_cor order (increasing panorama
+/// column) run clockwise.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Orientation {
+    /// Counter-clockwise seen from above (positive signed area).
+    CounterClockwise,
+    /// Clockwise seen from above (negative signed area).
+    Clockwise,
+    /// Zero signed area: the polygon is degenerate.
+    Degenerate,
+}
 
 /// A room in the room layout frame (`CONVENTIONS.md`, "Room layout frame"):
 /// the camera at the origin, z up, walls vertical between the floor plane
@@ -53,5 +77,132 @@ impl Layout {
     /// Floor-to-ceiling height, metres.
     pub fn room_height_m(&self) -> f64 {
         self.camera_height_m + self.ceiling_z_m
+    }
+
+    /// The floor polygon's shoelace area, m²: positive when counter-clockwise
+    /// seen from above.
+    pub fn signed_area_m2(&self) -> f64 {
+        polygon::signed_area(&self.floor_xy_m)
+    }
+
+    /// The floor area, m² (absolute value of [`Layout::signed_area_m2`]).
+    pub fn floor_area_m2(&self) -> f64 {
+        self.signed_area_m2().abs()
+    }
+
+    /// The winding of the floor polygon.
+    pub fn orientation(&self) -> Orientation {
+        let a = self.signed_area_m2();
+        if a > 0.0 {
+            Orientation::CounterClockwise
+        } else if a < 0.0 {
+            Orientation::Clockwise
+        } else {
+            Orientation::Degenerate
+        }
+    }
+
+    /// The length of every wall, metres; wall `k` runs from corner `k` to
+    /// corner `k + 1 (mod N)`.
+    pub fn wall_lengths_m(&self) -> Vec<f64> {
+        let n = self.floor_xy_m.len();
+        (0..n)
+            .map(|k| {
+                let p = self.floor_xy_m[k];
+                let q = self.floor_xy_m[(k + 1) % n];
+                (q[0] - p[0]).hypot(q[1] - p[1])
+            })
+            .collect()
+    }
+
+    /// The floor polygon's perimeter, metres.
+    pub fn perimeter_m(&self) -> f64 {
+        self.wall_lengths_m().iter().sum()
+    }
+
+    /// The room's volume, m³ (floor area times floor-to-ceiling height).
+    pub fn volume_m3(&self) -> f64 {
+        self.floor_area_m2() * self.room_height_m()
+    }
+
+    /// Whether the floor polygon is simple (no two walls cross or touch except
+    /// consecutive walls at their shared corner).
+    pub fn is_simple(&self) -> bool {
+        polygon::is_simple(&self.floor_xy_m)
+    }
+
+    /// Whether every pair of consecutive walls is perpendicular within
+    /// `tolerance_rad`. Zero-length walls fail the check.
+    pub fn is_manhattan(&self, tolerance_rad: f64) -> bool {
+        let n = self.floor_xy_m.len();
+        if n < 4 {
+            return false;
+        }
+        let max_cos = tolerance_rad.clamp(0.0, std::f64::consts::FRAC_PI_2).sin();
+        (0..n).all(|k| {
+            let a = self.floor_xy_m[k];
+            let b = self.floor_xy_m[(k + 1) % n];
+            let c = self.floor_xy_m[(k + 2) % n];
+            let u = [b[0] - a[0], b[1] - a[1]];
+            let v = [c[0] - b[0], c[1] - b[1]];
+            let (lu, lv) = (u[0].hypot(u[1]), v[0].hypot(v[1]));
+            lu > 0.0 && lv > 0.0 && ((u[0] * v[0] + u[1] * v[1]) / (lu * lv)).abs() <= max_cos
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn l_room() -> Layout {
+        Layout::new(vec![[0.0, 0.0], [4.0, 0.0], [4.0, 2.0], [2.0, 2.0], [2.0, 4.0], [0.0, 4.0]], 1.5, 1.0).unwrap()
+    }
+
+    #[test]
+    fn measurements_of_an_l_room() {
+        let r = l_room();
+        assert_eq!(r.wall_count(), 6);
+        assert!((r.floor_area_m2() - 12.0).abs() < 1e-12);
+        assert_eq!(r.orientation(), Orientation::CounterClockwise);
+        assert_eq!(r.wall_lengths_m(), vec![4.0, 2.0, 2.0, 2.0, 2.0, 4.0]);
+        assert!((r.perimeter_m() - 16.0).abs() < 1e-12);
+        assert!((r.volume_m3() - 30.0).abs() < 1e-12);
+        assert!(r.is_manhattan(1e-6) && r.is_simple());
+    }
+
+    #[test]
+    fn non_manhattan_and_self_intersecting() {
+        let skew = Layout::new(vec![[0.0, 0.0], [4.0, 0.0], [4.5, 3.0], [0.0, 3.0]], 1.6, 1.0).unwrap();
+        assert!(!skew.is_manhattan(5f64.to_radians()));
+        assert!(skew.is_manhattan(10f64.to_radians()));
+        let bowtie = Layout::new(vec![[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0]], 1.6, 1.0).unwrap();
+        assert!(!bowtie.is_simple());
+    }
+
+    #[test]
+    fn bad_layouts_are_rejected() {
+        assert!(matches!(Layout::new(vec![[0.0, 0.0], [1.0, 0.0]], 1.6, 1.0), Err(LayoutError::TooFewWalls { .. })));
+        assert!(Layout::new(vec![[0.0, 0.0], [1.0, f64::NAN], [1.0, 1.0]], 1.6, 1.0).is_err());
+        assert!(matches!(Layout::new(l_room().floor_xy_m, -1.0, 1.0), Err(LayoutError::Heights(_))));
+        assert!(matches!(Layout::new(l_room().floor_xy_m, 1.6, f64::INFINITY), Err(LayoutError::Heights(_))));
+    }
+
+    proptest! {
+        #[test]
+        fn measurements_are_rotation_invariant(th in 0.0f64..6.283, dx in -2.0f64..2.0) {
+            let r = l_room();
+            let (s, c) = th.sin_cos();
+            let moved = Layout::new(
+                r.floor_xy_m.iter().map(|p| [c * p[0] - s * p[1] + dx, s * p[0] + c * p[1]]).collect(),
+                r.camera_height_m,
+                r.ceiling_z_m,
+            ).unwrap();
+            prop_assert!((moved.floor_area_m2() - r.floor_area_m2()).abs() < 1e-9);
+            prop_assert!((moved.perimeter_m() - r.perimeter_m()).abs() < 1e-9);
+            prop_assert!(moved.is_manhattan(1e-6));
+            prop_assert_eq!(moved.orientation(), r.orientation());
+        }
     }
 }

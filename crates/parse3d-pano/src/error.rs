@@ -17,16 +17,22 @@ pub enum PanoError {
         /// Height found.
         height: usize,
     },
-    /// A requested output size is zero. Ask for at least 1x1 pixels.
-    #[error("{what}: output size must be at least 1x1, got {width}x{height}")]
+    /// An input image is empty or a requested output size is zero. Pass a
+    /// non-empty image and ask for at least 1x1 pixels.
+    #[error("{what}: size must be at least 1x1, got {width}x{height}")]
     ZeroSize {
-        /// The output at fault.
+        /// The input or output at fault.
         what: String,
         /// Width requested.
         width: usize,
         /// Height requested.
         height: usize,
     },
+    /// A perspective view's parameters are out of range. Pass a finite
+    /// horizontal field of view strictly between 0° and 180° and finite yaw,
+    /// pitch and roll.
+    #[error("perspective view: {0}")]
+    InvalidView(String),
     /// Too few line segments support three orthogonal directions (a flat, dark
     /// or blurred panorama). Check the image, or skip alignment.
     #[error("no vanishing directions found: {0}")]

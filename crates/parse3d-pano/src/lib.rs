@@ -4,7 +4,16 @@
 //!
 //! Frames and signs: see `CONVENTIONS.md`, "Panorama (equirectangular) frame".
 
+pub mod align;
+pub mod cubemap;
 pub mod error;
+pub mod linemap;
+pub mod lines;
+pub mod perspective;
+pub mod rotate;
+pub mod sample;
+pub mod synth;
+pub mod vanishing;
 
 pub use error::PanoError;
 pub use parse3d_core::equirect as coords;

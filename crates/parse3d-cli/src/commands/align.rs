@@ -1,0 +1,92 @@
+//! `parse3d align`: Manhattan alignment of a panorama, with an optional line
+//! map and a JSON record of the rotation and vanishing points.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use parse3d_core::image::{load_rgb8, save_png};
+use parse3d_core::io::write_atomic;
+use parse3d_pano::align::{AlignParams, align};
+use parse3d_pano::linemap::{LineMapParams, line_map};
+
+/// Arguments of `parse3d align`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Input equirectangular panorama (PNG or JPEG, width = 2 x height).
+    pub input: PathBuf,
+    /// Output aligned panorama (PNG).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Also write the 3-channel Manhattan line map of the aligned panorama (PNG).
+    #[arg(long)]
+    pub lines: Option<PathBuf>,
+    /// Also write the rotation, vanishing points and timings as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Seed of the vanishing-point search (same seed, same result).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Line width in the line map, pixels.
+    #[arg(long, default_value_t = 1)]
+    pub line_thickness: usize,
+}
+
+fn require_png(path: &Path, what: &str) -> anyhow::Result<()> {
+    let ok = path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !ok {
+        bail!("{what} {}: only PNG output is written, use a .png file name", path.display());
+    }
+    Ok(())
+}
+
+/// Runs `parse3d align`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    require_png(&args.output, "output")?;
+    if let Some(p) = &args.lines {
+        require_png(p, "line map")?;
+    }
+    let t0 = Instant::now();
+    let img = load_rgb8(&args.input)?;
+    let mut params = AlignParams::default();
+    if let Some(seed) = args.seed {
+        params.vanishing.seed = seed;
+    }
+    let result = align(&img, &params).with_context(|| format!("aligning {}", args.input.display()))?;
+    save_png(&result.image, &args.output)?;
+    let mut line_map_s = 0.0;
+    if let Some(p) = &args.lines {
+        let t = Instant::now();
+        let lp = LineMapParams { thickness_px: args.line_thickness, ..LineMapParams::default() };
+        let map = line_map(&result.segments, &result.aligned_from_input, img.width(), img.height(), &lp)?;
+        line_map_s = t.elapsed().as_secs_f64();
+        save_png(&map, p)?;
+    }
+    if let Some(p) = &args.json {
+        let m = result.aligned_from_input.matrix();
+        let rotation: Vec<[f64; 3]> = (0..3).map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]).collect();
+        let doc = serde_json::json!({
+            "input": args.input.display().to_string(),
+            "width": img.width(),
+            "height": img.height(),
+            "rotation": rotation,
+            "rotation_convention": "aligned_from_input, row-major: aligned ray = R * input ray",
+            "vanishing_points": result.vanishing_points,
+            "vanishing_points_convention": "unit vectors in the input frame: vertical (up), then the directions mapped to +x and +y",
+            "rotation_angle_deg": result.aligned_from_input.angle().to_degrees(),
+            "segments": result.segments.len(),
+            "inliers": result.inliers,
+            "rms_residual_deg": result.rms_residual_rad.to_degrees(),
+            "timings_s": {
+                "lines": result.timings.lines_s,
+                "vanishing": result.timings.vanishing_s,
+                "rotate": result.timings.rotate_s,
+                "line_map": line_map_s,
+                "total": t0.elapsed().as_secs_f64(),
+            },
+        });
+        let text = serde_json::to_vec_pretty(&doc)?;
+        write_atomic(p, &text)?;
+    }
+    Ok(())
+}

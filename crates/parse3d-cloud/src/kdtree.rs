@@ -1,0 +1,391 @@
+//! A static 3D kd-tree with exact nearest-neighbour, k-nearest and radius
+//! search, and rayon-batched versions of each.
+//!
+//! The tree is balanced (median splits on the axis of largest extent) and
+//! implicit: node `i` has children `2i + 1` and `2i + 2`, and the points of
+//! each leaf are stored contiguously, so a query touches little memory. The
+//! point indices it returns are indices into the slice it was built from.
+//!
+//! ```
+//! use parse3d_cloud::kdtree::KdTree;
+//! let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 2.0, 0.0]];
+//! let tree = KdTree::new(&pts).unwrap();
+//! let (index, dist2) = tree.nearest([0.9, 0.1, 0.0]);
+//! assert_eq!(index, 1);
+//! assert!((dist2 - 0.02).abs() < 1e-6);
+//! ```
+
+use rayon::prelude::*;
+
+use crate::error::{CloudError, check_cloud};
+
+/// Points per leaf: small enough for tight pruning, large enough to amortise
+/// the traversal.
+const LEAF_SIZE: usize = 12;
+/// Below this many points a subtree is built on the current thread.
+const PARALLEL_BUILD: usize = 32 * 1024;
+
+/// A static kd-tree over 3D points (see the module docs).
+#[derive(Debug, Clone)]
+pub struct KdTree {
+    /// The points in tree order.
+    points: Vec<[f32; 3]>,
+    /// `ids[j]` is the input index of `points[j]`.
+    ids: Vec<u32>,
+    /// Split axis of each inner node (implicit heap layout).
+    axes: Vec<u8>,
+    /// Split value of each inner node.
+    splits: Vec<f32>,
+}
+
+/// The result of a batched k-nearest-neighbour query: `k` neighbours per
+/// query, nearest first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Neighbours {
+    /// Neighbours per query.
+    pub k: usize,
+    /// `indices[q * k + j]` is the input index of the `j`-th neighbour of query `q`.
+    pub indices: Vec<u32>,
+    /// `dist2[q * k + j]` is its squared distance.
+    pub dist2: Vec<f32>,
+}
+
+impl Neighbours {
+    /// The neighbour indices of query `q`.
+    pub fn indices_of(&self, q: usize) -> &[u32] {
+        &self.indices[q * self.k..(q + 1) * self.k]
+    }
+
+    /// The squared neighbour distances of query `q`.
+    pub fn dist2_of(&self, q: usize) -> &[f32] {
+        &self.dist2[q * self.k..(q + 1) * self.k]
+    }
+}
+
+#[inline]
+fn dist2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+    let dx = a[0] - b[0];
+    let dy = a[1] - b[1];
+    let dz = a[2] - b[2];
+    dx * dx + dy * dy + dz * dz
+}
+
+/// A bounded, sorted buffer of the `k` best `(dist2, index)` pairs.
+struct Best<'a> {
+    items: &'a mut Vec<(f32, u32)>,
+    k: usize,
+}
+
+impl Best<'_> {
+    #[inline]
+    fn worst(&self) -> f32 {
+        if self.items.len() < self.k { f32::INFINITY } else { self.items[self.k - 1].0 }
+    }
+
+    #[inline]
+    fn push(&mut self, d: f32, id: u32) {
+        if self.items.len() == self.k {
+            if d >= self.items[self.k - 1].0 {
+                return;
+            }
+            self.items.pop();
+        }
+        let mut pos = self.items.len();
+        while pos > 0 && self.items[pos - 1].0 > d {
+            pos -= 1;
+        }
+        self.items.insert(pos, (d, id));
+    }
+}
+
+/// One inner-node split found while building: (node, axis, value).
+type Split = (usize, u8, f32);
+
+fn build_rec(pts: &[[f32; 3]], ids: &mut [u32], node: usize, out: &mut Vec<Split>) {
+    let n = ids.len();
+    if n <= LEAF_SIZE {
+        return;
+    }
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for &i in ids.iter() {
+        let p = &pts[i as usize];
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    let axis = (0..3).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+    let mid = n / 2;
+    ids.select_nth_unstable_by(mid, |&x, &y| pts[x as usize][axis].total_cmp(&pts[y as usize][axis]));
+    let split = pts[ids[mid] as usize][axis];
+    out.push((node, axis as u8, split));
+    let (left, right) = ids.split_at_mut(mid);
+    if n >= PARALLEL_BUILD {
+        let (mut l, mut r) = (Vec::new(), Vec::new());
+        rayon::join(|| build_rec(pts, left, 2 * node + 1, &mut l), || build_rec(pts, right, 2 * node + 2, &mut r));
+        out.extend(l);
+        out.extend(r);
+    } else {
+        build_rec(pts, left, 2 * node + 1, out);
+        build_rec(pts, right, 2 * node + 2, out);
+    }
+}
+
+impl KdTree {
+    /// Builds a tree over `points` (at least one, all finite; at most `u32::MAX`).
+    pub fn new(points: &[[f32; 3]]) -> Result<Self, CloudError> {
+        check_cloud("kd-tree points", points, 1)?;
+        if points.len() > u32::MAX as usize {
+            return Err(CloudError::invalid(
+                "kd-tree points",
+                format!("at most {} points are supported, found {}", u32::MAX, points.len()),
+            ));
+        }
+        let mut ids: Vec<u32> = (0..points.len() as u32).collect();
+        let mut splits = Vec::with_capacity(2 * points.len() / LEAF_SIZE + 1);
+        build_rec(points, &mut ids, 0, &mut splits);
+        let n_nodes = splits.iter().map(|s| s.0 + 1).max().unwrap_or(0);
+        let mut axes = vec![0u8; n_nodes];
+        let mut values = vec![0f32; n_nodes];
+        for (node, axis, value) in splits {
+            axes[node] = axis;
+            values[node] = value;
+        }
+        let tree_points = ids.iter().map(|&i| points[i as usize]).collect();
+        Ok(Self { points: tree_points, ids, axes, splits: values })
+    }
+
+    /// Number of points in the tree.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Always `false`: a tree holds at least one point.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The nearest point to `q`: its input index and squared distance.
+    pub fn nearest(&self, q: [f32; 3]) -> (u32, f32) {
+        let mut best = (u32::MAX, f32::INFINITY);
+        self.nearest_rec(0, 0, self.points.len(), &q, &mut best);
+        (self.ids[best.0 as usize], best.1)
+    }
+
+    fn nearest_rec(&self, node: usize, start: usize, end: usize, q: &[f32; 3], best: &mut (u32, f32)) {
+        if end - start <= LEAF_SIZE {
+            for j in start..end {
+                let d = dist2(&self.points[j], q);
+                if d < best.1 {
+                    *best = (j as u32, d);
+                }
+            }
+            return;
+        }
+        let mid = start + (end - start) / 2;
+        let diff = q[self.axes[node] as usize] - self.splits[node];
+        if diff < 0.0 {
+            self.nearest_rec(2 * node + 1, start, mid, q, best);
+            if diff * diff < best.1 {
+                self.nearest_rec(2 * node + 2, mid, end, q, best);
+            }
+        } else {
+            self.nearest_rec(2 * node + 2, mid, end, q, best);
+            if diff * diff < best.1 {
+                self.nearest_rec(2 * node + 1, start, mid, q, best);
+            }
+        }
+    }
+
+    /// The `k` nearest points to `q`, nearest first, as `(dist2, input index)`
+    /// pairs written into `out` (cleared first; its capacity is reused). Fewer
+    /// than `k` come back when the tree holds fewer points.
+    pub fn knn_into(&self, q: [f32; 3], k: usize, out: &mut Vec<(f32, u32)>) {
+        out.clear();
+        if k == 0 {
+            return;
+        }
+        let mut best = Best { items: out, k };
+        self.knn_rec(0, 0, self.points.len(), &q, &mut best);
+        for item in out.iter_mut() {
+            item.1 = self.ids[item.1 as usize];
+        }
+    }
+
+    fn knn_rec(&self, node: usize, start: usize, end: usize, q: &[f32; 3], best: &mut Best<'_>) {
+        if end - start <= LEAF_SIZE {
+            for j in start..end {
+                let d = dist2(&self.points[j], q);
+                if d < best.worst() {
+                    best.push(d, j as u32);
+                }
+            }
+            return;
+        }
+        let mid = start + (end - start) / 2;
+        let diff = q[self.axes[node] as usize] - self.splits[node];
+        if diff < 0.0 {
+            self.knn_rec(2 * node + 1, start, mid, q, best);
+            if diff * diff < best.worst() {
+                self.knn_rec(2 * node + 2, mid, end, q, best);
+            }
+        } else {
+            self.knn_rec(2 * node + 2, mid, end, q, best);
+            if diff * diff < best.worst() {
+                self.knn_rec(2 * node + 1, start, mid, q, best);
+            }
+        }
+    }
+
+    /// Input indices of every point within `radius` of `q` (inclusive, in no
+    /// particular order), written into `out` (cleared first).
+    pub fn within_into(&self, q: [f32; 3], radius: f32, out: &mut Vec<u32>) {
+        out.clear();
+        self.within_rec(0, 0, self.points.len(), &q, radius * radius, out);
+    }
+
+    fn within_rec(&self, node: usize, start: usize, end: usize, q: &[f32; 3], r2: f32, out: &mut Vec<u32>) {
+        if end - start <= LEAF_SIZE {
+            for j in start..end {
+                if dist2(&self.points[j], q) <= r2 {
+                    out.push(self.ids[j]);
+                }
+            }
+            return;
+        }
+        let mid = start + (end - start) / 2;
+        let diff = q[self.axes[node] as usize] - self.splits[node];
+        if diff <= 0.0 || diff * diff <= r2 {
+            self.within_rec(2 * node + 1, start, mid, q, r2, out);
+        }
+        if diff >= 0.0 || diff * diff <= r2 {
+            self.within_rec(2 * node + 2, mid, end, q, r2, out);
+        }
+    }
+
+    /// The nearest tree point of every query (in parallel): input indices and
+    /// squared distances, one per query.
+    pub fn nearest_batch(&self, queries: &[[f32; 3]]) -> (Vec<u32>, Vec<f32>) {
+        queries.par_iter().with_min_len(256).map(|&q| self.nearest(q)).unzip()
+    }
+
+    /// The `k` nearest tree points of every query, in parallel. `k` must be in
+    /// `1..=len()`.
+    pub fn knn_batch(&self, queries: &[[f32; 3]], k: usize) -> Result<Neighbours, CloudError> {
+        if k == 0 || k > self.len() {
+            return Err(CloudError::invalid(
+                "k (neighbours per query)",
+                format!("expected 1..={} (the number of points in the tree), found {k}", self.len()),
+            ));
+        }
+        let mut indices = vec![0u32; queries.len() * k];
+        let mut dists = vec![0f32; queries.len() * k];
+        indices.par_chunks_mut(k).zip(dists.par_chunks_mut(k)).zip(queries.par_iter()).with_min_len(128).for_each_init(
+            || Vec::with_capacity(k + 1),
+            |buf, ((ind, dst), &q)| {
+                self.knn_into(q, k, buf);
+                for (j, &(d, i)) in buf.iter().enumerate() {
+                    ind[j] = i;
+                    dst[j] = d;
+                }
+            },
+        );
+        Ok(Neighbours { k, indices, dist2: dists })
+    }
+
+    /// Input indices of the tree points within `radius` of each query, in
+    /// parallel (one list per query, unsorted).
+    pub fn within_batch(&self, queries: &[[f32; 3]], radius: f32) -> Result<Vec<Vec<u32>>, CloudError> {
+        if !(radius.is_finite() && radius >= 0.0) {
+            return Err(CloudError::invalid("search radius", format!("expected a finite value >= 0, found {radius}")));
+        }
+        Ok(queries
+            .par_iter()
+            .map(|&q| {
+                let mut out = Vec::new();
+                self.within_into(q, radius, &mut out);
+                out
+            })
+            .collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use rand::{Rng, SeedableRng};
+
+    pub(crate) fn random_cloud(n: usize, seed: u64) -> Vec<[f32; 3]> {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+        (0..n).map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect()
+    }
+
+    fn brute_knn(pts: &[[f32; 3]], q: [f32; 3], k: usize) -> Vec<f32> {
+        let mut d: Vec<f32> = pts.iter().map(|p| dist2(p, &q)).collect();
+        d.sort_by(f32::total_cmp);
+        d.truncate(k);
+        d
+    }
+
+    #[test]
+    fn knn_matches_brute_force() {
+        let pts = random_cloud(3000, 1);
+        let queries = random_cloud(200, 2);
+        let tree = KdTree::new(&pts).unwrap();
+        let nb = tree.knn_batch(&queries, 7).unwrap();
+        for (qi, &q) in queries.iter().enumerate() {
+            assert_eq!(nb.dist2_of(qi), brute_knn(&pts, q, 7).as_slice());
+            for (&i, &d) in nb.indices_of(qi).iter().zip(nb.dist2_of(qi)) {
+                assert_eq!(dist2(&pts[i as usize], &q), d);
+            }
+        }
+    }
+
+    #[test]
+    fn radius_search_matches_brute_force() {
+        let pts = random_cloud(2000, 3);
+        let tree = KdTree::new(&pts).unwrap();
+        let lists = tree.within_batch(&random_cloud(50, 4), 0.3).unwrap();
+        for (q, list) in random_cloud(50, 4).iter().zip(&lists) {
+            let mut got = list.clone();
+            got.sort();
+            let want: Vec<u32> = (0..pts.len() as u32).filter(|&i| dist2(&pts[i as usize], q) <= 0.09).collect();
+            assert_eq!(got, want);
+        }
+    }
+
+    #[test]
+    fn duplicates_and_tiny_trees_work() {
+        let pts = vec![[1.0, 1.0, 1.0]; 100];
+        let tree = KdTree::new(&pts).unwrap();
+        assert_eq!(tree.nearest([1.0, 1.0, 1.5]).1, 0.25);
+        let one = KdTree::new(&[[0.0, 0.0, 0.0]]).unwrap();
+        let mut out = Vec::new();
+        one.knn_into([1.0, 0.0, 0.0], 5, &mut out);
+        assert_eq!(out, vec![(1.0, 0)]);
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        assert!(matches!(KdTree::new(&[]), Err(CloudError::TooFewPoints { .. })));
+        assert!(matches!(KdTree::new(&[[0.0, f32::INFINITY, 0.0]]), Err(CloudError::NonFinite { index: 0, .. })));
+        let tree = KdTree::new(&[[0.0; 3]; 3]).unwrap();
+        assert!(tree.knn_batch(&[[0.0; 3]], 4).is_err());
+        assert!(tree.knn_batch(&[[0.0; 3]], 0).is_err());
+        assert!(tree.within_batch(&[[0.0; 3]], f32::NAN).is_err());
+    }
+
+    proptest! {
+        #[test]
+        fn nearest_is_the_brute_force_minimum(seed in 0u64..1000, n in 1usize..400, qx in -2f32..2.0, qy in -2f32..2.0) {
+            let pts = random_cloud(n, seed);
+            let tree = KdTree::new(&pts).unwrap();
+            let q = [qx, qy, 0.3];
+            let (i, d) = tree.nearest(q);
+            prop_assert_eq!(d, brute_knn(&pts, q, 1)[0]);
+            prop_assert_eq!(dist2(&pts[i as usize], &q), d);
+        }
+    }
+}

@@ -1,0 +1,495 @@
+//! Manhattan floor plans in the yawed frame (walls parallel to the axes):
+//! per-column boundary points, yaw estimation, per-wall least squares, polygon
+//! assembly with occluded walls, and ray-assignment refinement.
+//!
+//! Frames: see `CONVENTIONS.md`, "Room layout frame"; the yawed frame is the
+//! room frame turned by `−yaw` about z, so that walls are parallel to its axes.
+
+use std::f64::consts::{PI, TAU};
+
+use rayon::prelude::*;
+
+use super::geometry::{contains_origin, dir_from_lon, is_simple, ray_hit, rotate};
+
+/// Boundary points of one panorama, one per column.
+#[derive(Debug, Clone)]
+pub(crate) struct ColumnPoints {
+    /// Longitude of each column (camera frame).
+    pub lon: Vec<f64>,
+    /// Ceiling boundary angle below the horizon (negative), radians.
+    pub v_ceil: Vec<f64>,
+    /// Horizontal distance to the wall (metres), combined from the floor and
+    /// ceiling boundaries; meaningful where `w > 0`.
+    pub d: Vec<f64>,
+    /// Inverse variance of `d` for a boundary noise of 1 rad; 0 = unusable.
+    pub w: Vec<f64>,
+}
+
+impl ColumnPoints {
+    /// Points from HorizonNet-style boundary angles (`v` positive downward,
+    /// `CONVENTIONS.md`, "HorizonNet bon"). `min_angle` is the smallest usable
+    /// angle from the horizon. Returns the points and the ceiling height.
+    pub fn from_boundaries(
+        v_ceil: &[f32],
+        v_floor: &[f32],
+        camera_height_m: f64,
+        min_angle: f64,
+    ) -> Option<(Self, f64)> {
+        let w = v_floor.len();
+        let max_angle = 0.5 * PI - 1e-3;
+        let ok_f = |v: f64| v > min_angle && v < max_angle;
+        let ok_c = |v: f64| -v > min_angle && -v < max_angle;
+        // Ceiling height from the per-column ratio of the two boundaries.
+        let mut ratios: Vec<f64> = (0..w)
+            .filter_map(|i| {
+                let (vc, vf) = (v_ceil[i] as f64, v_floor[i] as f64);
+                (ok_f(vf) && ok_c(vc)).then(|| (-vc).tan() / vf.tan())
+            })
+            .collect();
+        if ratios.len() < 8 {
+            return None;
+        }
+        let mid = ratios.len() / 2;
+        ratios.select_nth_unstable_by(mid, f64::total_cmp);
+        let ceiling_z = camera_height_m * ratios[mid];
+        let mut pts = Self { lon: Vec::with_capacity(w), v_ceil: Vec::with_capacity(w), d: vec![0.0; w], w: vec![0.0; w] };
+        for i in 0..w {
+            pts.lon.push(parse3d_core::equirect::lon_from_px(i as f64, w));
+            pts.v_ceil.push(v_ceil[i] as f64);
+            let (vc, vf) = (v_ceil[i] as f64, v_floor[i] as f64);
+            let (mut sw, mut swd) = (0.0, 0.0);
+            if ok_f(vf) {
+                let s2 = vf.sin().powi(2);
+                let wf = (s2 / camera_height_m).powi(2);
+                sw += wf;
+                swd += wf * camera_height_m / vf.tan();
+            }
+            if ok_c(vc) {
+                let s2 = vc.sin().powi(2);
+                let wc = (s2 / ceiling_z).powi(2);
+                sw += wc;
+                swd += wc * ceiling_z / (-vc).tan();
+            }
+            if sw > 0.0 {
+                pts.d[i] = swd / sw;
+                pts.w[i] = sw;
+            }
+        }
+        Some((pts, ceiling_z))
+    }
+
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.d.len()
+    }
+
+    /// Number of usable columns.
+    pub fn usable(&self) -> usize {
+        self.w.iter().filter(|&&w| w > 0.0).count()
+    }
+
+    /// Point of column `i` in the camera frame.
+    #[inline]
+    pub fn point(&self, i: usize) -> [f64; 2] {
+        let dir = dir_from_lon(self.lon[i]);
+        [self.d[i] * dir[0], self.d[i] * dir[1]]
+    }
+}
+
+/// Estimates the Manhattan yaw (the angle of one wall direction, in
+/// `(−π/4, π/4]`) from local principal directions of the boundary points:
+/// sliding windows vote with weight `anisotropy² · spread · reliability` into
+/// a histogram of `4θ`, refined by a circular mean around its peak.
+pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
+    let n = pts.len();
+    let hw = (n / 128).max(2);
+    let votes: Vec<(f64, f64)> = (0..n)
+        .into_par_iter()
+        .filter_map(|c| {
+            let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
+            let mut wmin = f64::MAX;
+            for k in 0..=2 * hw {
+                let i = (c + n + k - hw) % n;
+                if pts.w[i] <= 0.0 {
+                    return None;
+                }
+                let p = pts.point(i);
+                sx += p[0];
+                sy += p[1];
+                wmin = wmin.min(pts.w[i]);
+            }
+            let m = (2 * hw + 1) as f64;
+            let (mx, my) = (sx / m, sy / m);
+            let (mut cxx, mut cxy, mut cyy) = (0.0, 0.0, 0.0);
+            for k in 0..=2 * hw {
+                let p = pts.point((c + n + k - hw) % n);
+                let (dx, dy) = (p[0] - mx, p[1] - my);
+                cxx += dx * dx;
+                cxy += dx * dy;
+                cyy += dy * dy;
+                sw += 1.0;
+            }
+            let (cxx, cxy, cyy) = (cxx / sw, cxy / sw, cyy / sw);
+            let tr = cxx + cyy;
+            let disc = ((cxx - cyy).powi(2) + 4.0 * cxy * cxy).sqrt();
+            let (l1, l2) = (0.5 * (tr + disc), 0.5 * (tr - disc));
+            if l1 <= 0.0 {
+                return None;
+            }
+            let aniso = (l1 - l2) / (l1 + l2);
+            let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
+            let weight = aniso * aniso * l1 * wmin;
+            (weight.is_finite() && weight > 0.0).then(|| ((4.0 * theta).rem_euclid(TAU), weight))
+        })
+        .collect();
+    if votes.is_empty() {
+        return None;
+    }
+    const BINS: usize = 72;
+    let mut hist = [0.0f64; BINS];
+    for &(a, w) in &votes {
+        hist[((a / TAU * BINS as f64) as usize).min(BINS - 1)] += w;
+    }
+    let smooth = |b: usize| -> f64 {
+        [(-2i64, 1.0), (-1, 2.0), (0, 3.0), (1, 2.0), (2, 1.0)]
+            .iter()
+            .map(|&(o, k)| k * hist[(b as i64 + o).rem_euclid(BINS as i64) as usize])
+            .sum()
+    };
+    let peak = (0..BINS).max_by(|&a, &b| smooth(a).total_cmp(&smooth(b)))?;
+    let center = (peak as f64 + 0.5) / BINS as f64 * TAU;
+    let (mut cs, mut sn) = (0.0, 0.0);
+    for &(a, w) in &votes {
+        let diff = (a - center + PI).rem_euclid(TAU) - PI;
+        if diff.abs() < 20f64.to_radians() {
+            cs += w * a.cos();
+            sn += w * a.sin();
+        }
+    }
+    let mean4 = sn.atan2(cs);
+    let mut yaw = mean4 / 4.0;
+    if yaw <= -PI / 4.0 {
+        yaw += PI / 2.0;
+    }
+    Some(yaw)
+}
+
+/// A wall of the yawed frame: the line `coordinate[axis] = offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Wall {
+    /// 0: `u = offset`; 1: `v = offset`.
+    pub axis: usize,
+    /// Offset in metres.
+    pub offset: f64,
+}
+
+/// A Manhattan room in the yawed frame: walls in column order and, for each
+/// joint between wall `k` and wall `k + 1`, the yawed direction of its column.
+#[derive(Debug, Clone)]
+pub(crate) struct Model {
+    /// The walls.
+    pub walls: Vec<Wall>,
+    /// `joints[k]`: direction of the corner column between walls `k` and `k + 1`.
+    pub joints: Vec<[f64; 2]>,
+}
+
+/// Weighted sums of one wall's observations, per axis.
+#[derive(Debug, Clone, Copy, Default)]
+struct Sums {
+    n: usize,
+    sw: [f64; 2],
+    swq: [f64; 2],
+    swqq: [f64; 2],
+}
+
+impl Sums {
+    #[inline]
+    fn add(&mut self, q: [f64; 2], dir: [f64; 2], w: f64) {
+        self.n += 1;
+        for a in 0..2 {
+            let wa = w / dir[a].powi(2).max(1e-3);
+            self.sw[a] += wa;
+            self.swq[a] += wa * q[a];
+            self.swqq[a] += wa * q[a] * q[a];
+        }
+    }
+
+    fn fit(&self, axis: usize) -> (f64, f64) {
+        let o = self.swq[axis] / self.sw[axis];
+        let rss = (self.swqq[axis] - self.swq[axis] * o).max(0.0);
+        (o, rss)
+    }
+}
+
+/// Yawed-frame points and ray directions of the usable columns.
+pub(crate) struct Yawed {
+    /// Yawed direction of each column.
+    pub dir: Vec<[f64; 2]>,
+    /// Yawed point of each column.
+    pub q: Vec<[f64; 2]>,
+}
+
+impl Yawed {
+    /// Rotates the points of `pts` into the frame of `yaw`.
+    pub fn new(pts: &ColumnPoints, yaw: f64) -> Self {
+        let dir: Vec<[f64; 2]> = pts.lon.iter().map(|&l| rotate(dir_from_lon(l), -yaw)).collect();
+        let q = dir.iter().zip(&pts.d).map(|(u, &d)| [u[0] * d, u[1] * d]).collect();
+        Self { dir, q }
+    }
+}
+
+/// First wall fit between corner columns `cols` (sorted): each segment's
+/// columns, less `margin` on each side, fit both orientations by weighted
+/// least squares; `forced_phase` alternates the axes (wall 0 gets that axis).
+pub(crate) fn fit_segments(
+    pts: &ColumnPoints,
+    yw: &Yawed,
+    cols: &[usize],
+    margin: usize,
+    forced_phase: Option<usize>,
+) -> Option<Model> {
+    let n = pts.len();
+    let k = cols.len();
+    if k < 2 {
+        return None;
+    }
+    let mut walls = Vec::with_capacity(k);
+    for j in 0..k {
+        let start = cols[j];
+        let len = (cols[(j + 1) % k] + n - start - 1) % n + 1;
+        let m = margin.min(len / 4);
+        let mut s = Sums::default();
+        for t in m..=len.saturating_sub(m) {
+            let i = (start + t) % n;
+            if pts.w[i] > 0.0 {
+                s.add(yw.q[i], yw.dir[i], pts.w[i]);
+            }
+        }
+        if s.n < 2 {
+            return None;
+        }
+        let axis = match forced_phase {
+            Some(p) => (p + j) % 2,
+            None => {
+                let (_, r0) = s.fit(0);
+                let (_, r1) = s.fit(1);
+                if r0 <= r1 { 0 } else { 1 }
+            }
+        };
+        walls.push(Wall { axis, offset: s.fit(axis).0 });
+    }
+    let joints = (0..k).map(|j| yw.dir[cols[(j + 1) % k]]).collect();
+    Some(Model { walls, joints })
+}
+
+/// Merges neighbouring parallel walls whose offsets differ by less than
+/// `rel_tol` of their distance (a spurious corner), keeping at least 2 walls.
+pub(crate) fn merge_parallel(model: &mut Model, rel_tol: f64) {
+    loop {
+        let k = model.walls.len();
+        if k <= 2 {
+            return;
+        }
+        let found = (0..k).find(|&j| {
+            let (a, b) = (model.walls[j], model.walls[(j + 1) % k]);
+            a.axis == b.axis && (a.offset - b.offset).abs() < rel_tol * a.offset.abs().max(b.offset.abs())
+        });
+        let Some(j) = found else { return };
+        let next = (j + 1) % k;
+        let merged = 0.5 * (model.walls[j].offset + model.walls[next].offset);
+        model.walls[j].offset = merged;
+        model.walls.remove(next);
+        // The joint between j and next disappears; j now ends at next's joint.
+        model.joints[j] = model.joints[next];
+        model.joints.remove(next);
+    }
+}
+
+/// Corners (yawed frame) of a model and, for each polygon edge (corner `i`
+/// to `i + 1`), the index of its wall (`None` for an inserted occluded wall).
+/// `None` when an occluded joint cannot be resolved.
+pub(crate) fn assemble(model: &Model) -> Option<(Vec<[f64; 2]>, Vec<Option<usize>>)> {
+    let k = model.walls.len();
+    let mut corners = Vec::with_capacity(k + 4);
+    let mut edges = Vec::with_capacity(k + 4);
+    for j in 0..k {
+        let a = model.walls[j];
+        let b = model.walls[(j + 1) % k];
+        let next = Some((j + 1) % k);
+        if a.axis != b.axis {
+            let mut c = [0.0; 2];
+            c[a.axis] = a.offset;
+            c[b.axis] = b.offset;
+            corners.push(c);
+            edges.push(next);
+        } else {
+            let dir = model.joints[j];
+            let (ax, other) = (a.axis, 1 - a.axis);
+            if dir[ax].abs() < 1e-6 {
+                return None;
+            }
+            let (t1, t2) = (a.offset / dir[ax], b.offset / dir[ax]);
+            if !(t1 > 0.0 && t2 > 0.0) {
+                return None;
+            }
+            let s = t1.min(t2) * dir[other];
+            let mut c1 = [0.0; 2];
+            c1[ax] = a.offset;
+            c1[other] = s;
+            let mut c2 = [0.0; 2];
+            c2[ax] = b.offset;
+            c2[other] = s;
+            corners.push(c1);
+            edges.push(None);
+            corners.push(c2);
+            edges.push(next);
+        }
+    }
+    Some((corners, edges))
+}
+
+/// True when the model's polygon is simple, holds the camera and has no wall
+/// shorter than `min_edge` metres.
+pub(crate) fn is_valid(model: &Model, min_edge: f64) -> bool {
+    match assemble(model) {
+        Some((poly, _)) => poly.len() >= 4 && is_simple(&poly, min_edge) && contains_origin(&poly),
+        None => false,
+    }
+}
+
+/// Weighted chi-square of the boundary (distance residuals scaled by the
+/// inverse variance) of the polygon `poly` over the usable columns, with the
+/// number of columns used.
+pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]]) -> (f64, usize) {
+    (0..pts.len())
+        .into_par_iter()
+        .filter(|&i| pts.w[i] > 0.0)
+        .map(|i| match ray_hit(poly, yw.dir[i]) {
+            Some((t, _)) => ((pts.d[i] - t).powi(2) * pts.w[i], 1usize),
+            None => (f64::INFINITY, 1),
+        })
+        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+}
+
+/// Refits the wall offsets by assigning each usable column to the wall its
+/// ray hits in the current polygon (columns within `skip` radians of a
+/// corner are left out), `iterations` times. Keeps the last valid model.
+pub(crate) fn refine(pts: &ColumnPoints, yw: &Yawed, model: &mut Model, iterations: usize, skip: f64, min_edge: f64) {
+    for _ in 0..iterations {
+        let Some((poly, edges)) = assemble(model) else { return };
+        let corner_lon: Vec<f64> = poly.iter().map(|c| c[0].atan2(c[1])).collect();
+        let k = model.walls.len();
+        let mut sums = vec![Sums::default(); k];
+        for i in 0..pts.len() {
+            if pts.w[i] <= 0.0 {
+                continue;
+            }
+            let dir = yw.dir[i];
+            let lon = dir[0].atan2(dir[1]);
+            if corner_lon.iter().any(|&c| ((lon - c + PI).rem_euclid(TAU) - PI).abs() < skip) {
+                continue;
+            }
+            if let Some((_, e)) = ray_hit(&poly, dir)
+                && let Some(wall) = edges[e]
+            {
+                sums[wall].add(yw.q[i], dir, pts.w[i]);
+            }
+        }
+        let mut next = model.clone();
+        for (wall, s) in next.walls.iter_mut().zip(&sums) {
+            if s.n >= 2 {
+                wall.offset = s.fit(wall.axis).0;
+            }
+        }
+        if !is_valid(&next, min_edge) {
+            return;
+        }
+        *model = next;
+    }
+}
+
+/// A rectangle model (walls `v = b+`, `u = a+`, `v = b−`, `u = a−` in column
+/// order) initialised from robust medians of the points on each side.
+pub(crate) fn rectangle_init(pts: &ColumnPoints, yw: &Yawed) -> Option<Model> {
+    let mut sides: [Vec<f64>; 4] = Default::default();
+    for i in 0..pts.len() {
+        if pts.w[i] <= 0.0 {
+            continue;
+        }
+        let q = yw.q[i];
+        let side = if q[1].abs() >= q[0].abs() {
+            if q[1] > 0.0 { 0 } else { 2 }
+        } else if q[0] > 0.0 {
+            1
+        } else {
+            3
+        };
+        sides[side].push(q[1 - side % 2]);
+    }
+    let mut med = [0.0; 4];
+    for (m, s) in med.iter_mut().zip(sides.iter_mut()) {
+        if s.is_empty() {
+            return None;
+        }
+        let mid = s.len() / 2;
+        s.select_nth_unstable_by(mid, f64::total_cmp);
+        *m = s[mid];
+    }
+    let walls = vec![
+        Wall { axis: 1, offset: med[0] },
+        Wall { axis: 0, offset: med[1] },
+        Wall { axis: 1, offset: med[2] },
+        Wall { axis: 0, offset: med[3] },
+    ];
+    let joints = vec![[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]];
+    Some(Model { walls, joints })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn room_points(poly: &[[f64; 2]], yaw: f64, w: usize) -> ColumnPoints {
+        let h = 1.6;
+        let c = 1.2;
+        let (mut vc, mut vf) = (vec![0.0f32; w], vec![0.0f32; w]);
+        for i in 0..w {
+            let lon = parse3d_core::equirect::lon_from_px(i as f64, w);
+            let dir = rotate(dir_from_lon(lon), -yaw);
+            let (t, _) = ray_hit(poly, dir).unwrap();
+            vf[i] = (h / t).atan() as f32;
+            vc[i] = -(c / t).atan() as f32;
+        }
+        ColumnPoints::from_boundaries(&vc, &vf, h, 1e-3).unwrap().0
+    }
+
+    #[test]
+    fn yaw_of_a_turned_l_room() {
+        let poly = [[-2.0, -1.0], [3.0, -1.0], [3.0, 1.5], [0.5, 1.5], [0.5, 3.0], [-2.0, 3.0]];
+        for yaw in [0.0, 0.3, -0.6, 0.7] {
+            let pts = room_points(&poly, yaw, 1024);
+            let est = estimate_yaw(&pts).unwrap();
+            let want = (yaw + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0;
+            let err = ((est - want + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0).abs();
+            assert!(err < 1e-3, "yaw {yaw}: estimated {est}");
+        }
+    }
+
+    #[test]
+    fn occluded_joint_inserts_a_wall() {
+        let model = Model {
+            walls: vec![
+                Wall { axis: 1, offset: 2.0 },
+                Wall { axis: 0, offset: 1.0 },
+                Wall { axis: 1, offset: -1.0 },
+                Wall { axis: 0, offset: -1.0 },
+                Wall { axis: 0, offset: -2.0 },
+            ],
+            joints: vec![[1.0, 2.0], [1.0, -1.0], [-1.0, -1.0], [-0.6, 0.8], [-2.0, 2.0]],
+        };
+        let (poly, edges) = assemble(&model).unwrap();
+        assert_eq!(poly.len(), 6);
+        assert_eq!(edges.iter().filter(|e| e.is_none()).count(), 1);
+        assert!(is_valid(&model, 1e-3));
+    }
+}

@@ -1,0 +1,260 @@
+//! Parameters of the fitting pipelines, one struct per stage (Open3D-style),
+//! each with a `Default` that matches the published methods.
+
+use std::str::FromStr;
+
+use crate::LayoutError;
+
+/// Which room shape a fitter may return.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FitMode {
+    /// Decide from the corner evidence: a cuboid when four walls explain the
+    /// outputs best, a general Manhattan room otherwise.
+    #[default]
+    Auto,
+    /// Always four walls (a rectangle in the floor plan).
+    Cuboid,
+    /// Any even number of Manhattan walls (occluded walls included).
+    General,
+}
+
+impl FromStr for FitMode {
+    type Err = LayoutError;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.to_ascii_lowercase().as_str() {
+            "auto" => Ok(Self::Auto),
+            "cuboid" => Ok(Self::Cuboid),
+            "general" => Ok(Self::General),
+            _ => Err(parse3d_core::CoreError::invalid("mode", format!("expected auto, cuboid or general, got {s:?}")).into()),
+        }
+    }
+}
+
+/// Corner-peak detection on a column response.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PeakParams {
+    /// Minimum distance between two corners in pixels at W = 1024 (scaled
+    /// with the width), as HorizonNet's `r = 0.05·W/2 ≈ 26` but tighter.
+    pub min_distance_px_at_1024: f64,
+    /// Peaks less prominent than this are never corner candidates.
+    pub min_prominence: f32,
+    /// At most this many candidates (the most prominent) enter model selection.
+    pub max_candidates: usize,
+}
+
+impl Default for PeakParams {
+    fn default() -> Self {
+        Self { min_distance_px_at_1024: 20.0, min_prominence: 0.03, max_candidates: 24 }
+    }
+}
+
+impl PeakParams {
+    /// The minimum peak distance in columns for a panorama `width` wide.
+    pub fn min_distance(&self, width: usize) -> usize {
+        ((self.min_distance_px_at_1024 * width as f64 / 1024.0).round() as usize).max(1)
+    }
+}
+
+/// Wall-count model selection of the 1D fitter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SelectionParams {
+    /// BIC-style cost per extra corner, in units of `ln n` (n = usable columns).
+    pub complexity_per_corner: f64,
+    /// Weight of the corner evidence: each selected corner costs
+    /// `−corner_weight · ln(prominence)`.
+    pub corner_weight: f64,
+    /// Boundary noise floor in radians, so that exact (synthetic) outputs do
+    /// not make the boundary term unbounded.
+    pub boundary_noise_floor_rad: f64,
+}
+
+impl Default for SelectionParams {
+    fn default() -> Self {
+        Self { complexity_per_corner: 2.0, corner_weight: 4.0, boundary_noise_floor_rad: 0.002 }
+    }
+}
+
+/// Parameters of [`fit_1d`](crate::fit::fit_1d).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit1dParams {
+    /// Room shape; see [`FitMode`].
+    pub mode: FitMode,
+    /// Camera height above the floor in metres; fixes the metric scale.
+    pub camera_height_m: f64,
+    /// Corner-peak detection.
+    pub peaks: PeakParams,
+    /// Wall-count model selection.
+    pub selection: SelectionParams,
+    /// Fraction of the minimum peak distance excluded on each side of a
+    /// corner when the first wall fit assigns columns to walls.
+    pub corner_margin: f64,
+    /// Re-assignment rounds (each column to the wall its ray hits) after the
+    /// first fit.
+    pub refine_iterations: usize,
+    /// Estimate the room's yaw (walls not parallel to the panorama axes);
+    /// when false the walls are assumed parallel to x and y.
+    pub estimate_yaw: bool,
+}
+
+impl Default for Fit1dParams {
+    fn default() -> Self {
+        Self {
+            mode: FitMode::Auto,
+            camera_height_m: 1.6,
+            peaks: PeakParams::default(),
+            selection: SelectionParams::default(),
+            corner_margin: 0.5,
+            refine_iterations: 3,
+            estimate_yaw: true,
+        }
+    }
+}
+
+impl Fit1dParams {
+    /// Checks that every parameter lies in its valid range.
+    pub fn validate(&self) -> Result<(), LayoutError> {
+        let bad = |what: &str, detail: String| -> LayoutError { parse3d_core::CoreError::invalid(what, detail).into() };
+        if !(self.camera_height_m.is_finite() && self.camera_height_m > 0.0) {
+            return Err(bad("camera_height_m", format!("must be finite and > 0, got {}", self.camera_height_m)));
+        }
+        if !(self.peaks.min_distance_px_at_1024.is_finite() && self.peaks.min_distance_px_at_1024 > 0.0) {
+            return Err(bad("peaks.min_distance_px_at_1024", "must be finite and > 0".into()));
+        }
+        if !(self.peaks.min_prominence.is_finite() && self.peaks.min_prominence >= 0.0) {
+            return Err(bad("peaks.min_prominence", "must be finite and >= 0".into()));
+        }
+        if self.peaks.max_candidates < 4 {
+            return Err(bad("peaks.max_candidates", format!("must be >= 4, got {}", self.peaks.max_candidates)));
+        }
+        if !(self.corner_margin.is_finite() && (0.0..1.0).contains(&self.corner_margin)) {
+            return Err(bad("corner_margin", format!("must lie in [0, 1), got {}", self.corner_margin)));
+        }
+        let s = &self.selection;
+        if ![s.complexity_per_corner, s.corner_weight, s.boundary_noise_floor_rad].iter().all(|v| v.is_finite() && *v >= 0.0)
+            || s.boundary_noise_floor_rad <= 0.0
+        {
+            return Err(bad("selection", "weights must be finite and >= 0, the noise floor > 0".into()));
+        }
+        Ok(())
+    }
+}
+
+/// Sampling search of LayoutNet's Algorithm 3.1.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SamplingParams {
+    /// Relative range of each wall move (±10 % of its distance in LayoutNet).
+    pub wall_range: f64,
+    /// Samples per wall in that range.
+    pub wall_samples: usize,
+    /// Relative range of the ceiling-height move.
+    pub height_range: f64,
+    /// Samples of the ceiling height.
+    pub height_samples: usize,
+    /// Rounds over all walls.
+    pub rounds: usize,
+}
+
+impl Default for SamplingParams {
+    fn default() -> Self {
+        Self { wall_range: 0.1, wall_samples: 9, height_range: 0.1, height_samples: 9, rounds: 2 }
+    }
+}
+
+/// Gradient-ascent refinement on LayoutNet's Eq. 3.4 score (LayoutNet v2).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RefineParams {
+    /// Iterations of gradient ascent.
+    pub iterations: usize,
+    /// Initial step, relative to each parameter's size.
+    pub step: f64,
+    /// Relative finite-difference step of the numerical gradient.
+    pub fd_step: f64,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        Self { iterations: 40, step: 0.02, fd_step: 0.004 }
+    }
+}
+
+/// Parameters of [`fit_2d`](crate::fit::fit_2d).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit2dParams {
+    /// Room shape; see [`FitMode`].
+    pub mode: FitMode,
+    /// Camera height above the floor in metres.
+    pub camera_height_m: f64,
+    /// Corner-peak detection on the column response of the corner map.
+    pub peaks: PeakParams,
+    /// Sampling search (Algorithm 3.1).
+    pub sampling: SamplingParams,
+    /// Gradient-ascent refinement.
+    pub refine: RefineParams,
+    /// Weight of the corner term against the edge term of Eq. 3.4.
+    pub corner_term_weight: f64,
+    /// Probability floor inside the logarithms of Eq. 3.4.
+    pub log_floor: f64,
+}
+
+impl Default for Fit2dParams {
+    fn default() -> Self {
+        Self {
+            mode: FitMode::Auto,
+            camera_height_m: 1.6,
+            peaks: PeakParams::default(),
+            sampling: SamplingParams::default(),
+            refine: RefineParams::default(),
+            corner_term_weight: 1.0,
+            log_floor: 1e-3,
+        }
+    }
+}
+
+impl Fit2dParams {
+    /// Checks that every parameter lies in its valid range.
+    pub fn validate(&self) -> Result<(), LayoutError> {
+        let bad = |what: &str, detail: String| -> LayoutError { parse3d_core::CoreError::invalid(what, detail).into() };
+        if !(self.camera_height_m.is_finite() && self.camera_height_m > 0.0) {
+            return Err(bad("camera_height_m", format!("must be finite and > 0, got {}", self.camera_height_m)));
+        }
+        let s = &self.sampling;
+        if !(s.wall_range.is_finite() && s.wall_range >= 0.0 && s.wall_range < 1.0)
+            || !(s.height_range.is_finite() && s.height_range >= 0.0 && s.height_range < 1.0)
+        {
+            return Err(bad("sampling", "ranges must lie in [0, 1)".into()));
+        }
+        let r = &self.refine;
+        if !(r.step.is_finite() && r.step >= 0.0 && r.fd_step.is_finite() && r.fd_step > 0.0) {
+            return Err(bad("refine", "step must be >= 0 and fd_step > 0, both finite".into()));
+        }
+        if !(self.log_floor.is_finite() && self.log_floor > 0.0 && self.log_floor < 1.0) {
+            return Err(bad("log_floor", format!("must lie in (0, 1), got {}", self.log_floor)));
+        }
+        if !(self.corner_term_weight.is_finite() && self.corner_term_weight >= 0.0) {
+            return Err(bad("corner_term_weight", "must be finite and >= 0".into()));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mode_parses() {
+        assert_eq!("Cuboid".parse::<FitMode>().unwrap(), FitMode::Cuboid);
+        assert!("box".parse::<FitMode>().is_err());
+    }
+
+    #[test]
+    fn defaults_are_valid_and_bad_values_rejected() {
+        assert!(Fit1dParams::default().validate().is_ok());
+        assert!(Fit2dParams::default().validate().is_ok());
+        let p = Fit1dParams { camera_height_m: f64::NAN, ..Default::default() };
+        assert!(p.validate().is_err());
+        let p = Fit2dParams { log_floor: 0.0, ..Default::default() };
+        assert!(p.validate().is_err());
+    }
+}

@@ -1,0 +1,342 @@
+//! Planar polygon geometry for floor plans: signed area, simplicity, point
+//! location and the exact area of the intersection of two polygons.
+//!
+//! Polygons are slices of `[x, y]` vertices; the closing edge from the last
+//! vertex back to the first is implied. The intersection area follows from
+//! Green's theorem: the boundary of `A ∩ B` is made of the parts of `A`'s edges
+//! inside `B`, the parts of `B`'s edges inside `A`, and the shared boundary
+//! pieces along which both interiors lie on the same side. Each piece adds its
+//! shoelace term, so no output polygon is ever built and collinear, touching
+//! and identical inputs are handled exactly.
+//!
+//! ```
+//! use parse3d_layout::polygon::{intersection_area, signed_area};
+//! let a = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+//! let b = [[1.0, 1.0], [3.0, 1.0], [3.0, 3.0], [1.0, 3.0]];
+//! assert_eq!(signed_area(&a), 4.0);
+//! assert!((intersection_area(&a, &b) - 1.0).abs() < 1e-12);
+//! ```
+
+/// Shoelace signed area: positive when the vertices run counter-clockwise
+/// (x right, y up). Zero for fewer than 3 vertices.
+pub fn signed_area(poly: &[[f64; 2]]) -> f64 {
+    let n = poly.len();
+    if n < 3 {
+        return 0.0;
+    }
+    let mut s = 0.0;
+    for i in 0..n {
+        let p = poly[i];
+        let q = poly[(i + 1) % n];
+        s += p[0] * q[1] - q[0] * p[1];
+    }
+    0.5 * s
+}
+
+/// A length scale of the polygons (largest absolute coordinate, at least 1e-300)
+/// used to make tolerances relative.
+fn scale(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    a.iter().chain(b).fold(1e-300f64, |m, p| m.max(p[0].abs()).max(p[1].abs()))
+}
+
+#[inline]
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+#[inline]
+fn lerp(p: [f64; 2], q: [f64; 2], t: f64) -> [f64; 2] {
+    [p[0] + (q[0] - p[0]) * t, p[1] + (q[1] - p[1]) * t]
+}
+
+/// Distance from `m` to the segment `p q`.
+fn dist_to_segment(m: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f64 {
+    let d = [q[0] - p[0], q[1] - p[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 { (((m[0] - p[0]) * d[0] + (m[1] - p[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let c = lerp(p, q, t);
+    ((m[0] - c[0]).powi(2) + (m[1] - c[1]).powi(2)).sqrt()
+}
+
+/// Even-odd (crossing number) point-in-polygon test; points on the boundary
+/// may go either way (callers test the boundary first).
+pub fn contains_point(poly: &[[f64; 2]], m: [f64; 2]) -> bool {
+    let n = poly.len();
+    let mut inside = false;
+    for i in 0..n {
+        let p = poly[i];
+        let q = poly[(i + 1) % n];
+        if (p[1] > m[1]) != (q[1] > m[1]) {
+            let x = p[0] + (m[1] - p[1]) / (q[1] - p[1]) * (q[0] - p[0]);
+            if m[0] < x {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Whether the closed polygon is simple: at least 3 distinct vertices, no two
+/// non-adjacent edges touch, and no edge folds back onto its neighbour.
+/// Zero-length edges (repeated vertices) are ignored.
+pub fn is_simple(poly: &[[f64; 2]]) -> bool {
+    let mut pts: Vec<[f64; 2]> = Vec::with_capacity(poly.len());
+    for &p in poly {
+        if pts.last() != Some(&p) {
+            pts.push(p);
+        }
+    }
+    while pts.len() > 1 && pts.first() == pts.last() {
+        pts.pop();
+    }
+    let n = pts.len();
+    if n < 3 || signed_area(&pts) == 0.0 {
+        return false;
+    }
+    let eps = 1e-12 * scale(&pts, &[]);
+    for i in 0..n {
+        let (a, b) = (pts[i], pts[(i + 1) % n]);
+        for j in i + 1..n {
+            let (c, d) = (pts[j], pts[(j + 1) % n]);
+            let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+            if adjacent {
+                // Shared vertex; they must not overlap collinearly (a fold-back).
+                let (shared, other_i, other_j) = if j == i + 1 { (b, a, d) } else { (a, b, c) };
+                let u = [other_i[0] - shared[0], other_i[1] - shared[1]];
+                let v = [other_j[0] - shared[0], other_j[1] - shared[1]];
+                let cr = u[0] * v[1] - u[1] * v[0];
+                let dot = u[0] * v[0] + u[1] * v[1];
+                if cr.abs() <= eps * (u[0].hypot(u[1]) + v[0].hypot(v[1])) && dot > 0.0 {
+                    return false;
+                }
+            } else if segments_touch(a, b, c, d, eps) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Whether the closed segments `a b` and `c d` share a point (within `eps`).
+fn segments_touch(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64) -> bool {
+    let d1 = cross(c, d, a);
+    let d2 = cross(c, d, b);
+    let d3 = cross(a, b, c);
+    let d4 = cross(a, b, d);
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
+        return true;
+    }
+    dist_to_segment(a, c, d) <= eps
+        || dist_to_segment(b, c, d) <= eps
+        || dist_to_segment(c, a, b) <= eps
+        || dist_to_segment(d, a, b) <= eps
+}
+
+/// Parameters `t` in `(0, 1)` along `p q` where it meets the segment `c d`:
+/// a proper crossing, an endpoint of `c d` on `p q`, or the ends of a
+/// collinear overlap. Pushed into `out`.
+fn split_params(p: [f64; 2], q: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64, out: &mut Vec<f64>) {
+    let r = [q[0] - p[0], q[1] - p[1]];
+    let s = [d[0] - c[0], d[1] - c[1]];
+    let len2 = r[0] * r[0] + r[1] * r[1];
+    if len2 == 0.0 {
+        return;
+    }
+    let denom = r[0] * s[1] - r[1] * s[0];
+    let qp = [c[0] - p[0], c[1] - p[1]];
+    let param_of = |x: [f64; 2]| ((x[0] - p[0]) * r[0] + (x[1] - p[1]) * r[1]) / len2;
+    // Endpoints of c d lying on p q (covers collinear overlaps and T-junctions).
+    for x in [c, d] {
+        if dist_to_segment(x, p, q) <= eps {
+            out.push(param_of(x));
+        }
+    }
+    if denom.abs() > 0.0 {
+        let t = (qp[0] * s[1] - qp[1] * s[0]) / denom;
+        let u = (qp[0] * r[1] - qp[1] * r[0]) / denom;
+        if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+            out.push(t);
+        }
+    }
+}
+
+/// Where a point lies relative to a polygon.
+enum Location {
+    Inside,
+    Outside,
+    /// On the boundary, along an edge whose direction has the given sign of
+    /// dot product with the query direction.
+    OnEdge { same_direction: bool },
+}
+
+fn locate(poly: &[[f64; 2]], m: [f64; 2], dir: [f64; 2], eps: f64) -> Location {
+    let n = poly.len();
+    for i in 0..n {
+        let p = poly[i];
+        let q = poly[(i + 1) % n];
+        if dist_to_segment(m, p, q) <= eps {
+            let e = [q[0] - p[0], q[1] - p[1]];
+            let elen = e[0].hypot(e[1]);
+            let dlen = dir[0].hypot(dir[1]);
+            // Only edges parallel to the query piece carry it along the boundary;
+            // a crossing edge through the midpoint cannot happen after splitting.
+            if elen > 0.0 && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen {
+                return Location::OnEdge { same_direction: e[0] * dir[0] + e[1] * dir[1] > 0.0 };
+            }
+        }
+    }
+    if contains_point(poly, m) { Location::Inside } else { Location::Outside }
+}
+
+/// Adds the shoelace terms of the pieces of `a`'s edges that bound `a ∩ b`.
+/// `shared` says whether pieces on `b`'s boundary running the same way count.
+fn boundary_terms(a: &[[f64; 2]], b: &[[f64; 2]], eps: f64, shared: bool, params: &mut Vec<f64>) -> f64 {
+    let n = a.len();
+    let m = b.len();
+    let mut sum = 0.0;
+    for i in 0..n {
+        let p = a[i];
+        let q = a[(i + 1) % n];
+        if p == q {
+            continue;
+        }
+        params.clear();
+        params.push(0.0);
+        params.push(1.0);
+        for j in 0..m {
+            split_params(p, q, b[j], b[(j + 1) % m], eps, params);
+        }
+        params.retain(|t| (0.0..=1.0).contains(t));
+        params.sort_by(f64::total_cmp);
+        let dir = [q[0] - p[0], q[1] - p[1]];
+        let seg_len = dir[0].hypot(dir[1]);
+        for k in 0..params.len() - 1 {
+            let (t0, t1) = (params[k], params[k + 1]);
+            if (t1 - t0) * seg_len <= eps {
+                continue;
+            }
+            let s = lerp(p, q, t0);
+            let e = lerp(p, q, t1);
+            let mid = lerp(p, q, 0.5 * (t0 + t1));
+            let keep = match locate(b, mid, dir, eps) {
+                Location::Inside => true,
+                Location::Outside => false,
+                Location::OnEdge { same_direction } => shared && same_direction,
+            };
+            if keep {
+                sum += s[0] * e[1] - e[0] * s[1];
+            }
+        }
+    }
+    sum
+}
+
+/// Counter-clockwise copy of a polygon.
+fn ccw(poly: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut v = poly.to_vec();
+    if signed_area(&v) < 0.0 {
+        v.reverse();
+    }
+    v
+}
+
+/// Area of the intersection of two simple polygons (either orientation,
+/// convex or not). For self-intersecting input the interior is taken by the
+/// even-odd rule, which gives a defined but not necessarily meaningful value.
+/// Returns 0 for polygons with fewer than 3 vertices.
+pub fn intersection_area(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
+    if a.len() < 3 || b.len() < 3 {
+        return 0.0;
+    }
+    let a = ccw(a);
+    let b = ccw(b);
+    let eps = 1e-10 * scale(&a, &b);
+    let mut params = Vec::with_capacity(2 * (a.len() + b.len()) + 2);
+    let s = boundary_terms(&a, &b, eps, true, &mut params) + boundary_terms(&b, &a, eps, false, &mut params);
+    // Clamp the last few ulps so that callers see 0 <= I <= min(|A|, |B|).
+    (0.5 * s).clamp(0.0, signed_area(&a).abs().min(signed_area(&b).abs()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn square(x0: f64, y0: f64, s: f64) -> Vec<[f64; 2]> {
+        vec![[x0, y0], [x0 + s, y0], [x0 + s, y0 + s], [x0, y0 + s]]
+    }
+
+    #[test]
+    fn known_intersections() {
+        let a = square(0.0, 0.0, 2.0);
+        assert!((intersection_area(&a, &square(1.0, 1.0, 2.0)) - 1.0).abs() < 1e-12);
+        assert!((intersection_area(&a, &a) - 4.0).abs() < 1e-12);
+        // Shared edge, opposite sides: no overlap.
+        assert!(intersection_area(&a, &square(2.0, 0.0, 2.0)).abs() < 1e-12);
+        // Contained.
+        assert!((intersection_area(&a, &square(0.5, 0.5, 1.0)) - 1.0).abs() < 1e-12);
+        // Disjoint.
+        assert_eq!(intersection_area(&a, &square(5.0, 5.0, 1.0)), 0.0);
+        // Collinear partial overlap along the bottom edge.
+        assert!((intersection_area(&a, &[[1.0, 0.0], [3.0, 0.0], [3.0, 1.0], [1.0, 1.0]]) - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn non_convex_l_shape() {
+        // L-shape: 2x2 square minus the top-right 1x1.
+        let l = vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 1.0], [1.0, 2.0], [0.0, 2.0]];
+        assert!((signed_area(&l) - 3.0).abs() < 1e-12);
+        assert!(is_simple(&l));
+        // The missing corner does not overlap.
+        assert!(intersection_area(&l, &square(1.0, 1.0, 1.0)).abs() < 1e-12);
+        // A square over the whole shape.
+        assert!((intersection_area(&l, &square(-1.0, -1.0, 4.0)) - 3.0).abs() < 1e-12);
+        // Clockwise input gives the same.
+        let mut r = l.clone();
+        r.reverse();
+        assert!((intersection_area(&r, &square(0.5, 0.5, 1.0)) - 0.75).abs() < 1e-12);
+    }
+
+    #[test]
+    fn simplicity() {
+        assert!(is_simple(&square(0.0, 0.0, 1.0)));
+        let bowtie = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
+        assert!(!is_simple(&bowtie));
+        assert!(!is_simple(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]));
+        // A spike folding back along its neighbour.
+        assert!(!is_simple(&[[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0]]));
+        // Repeated vertices are ignored.
+        assert!(is_simple(&[[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]));
+    }
+
+    fn rect() -> impl Strategy<Value = Vec<[f64; 2]>> {
+        (-5.0f64..5.0, -5.0f64..5.0, 0.1f64..5.0, 0.1f64..5.0)
+            .prop_map(|(x, y, w, h)| vec![[x, y], [x + w, y], [x + w, y + h], [x, y + h]])
+    }
+
+    proptest! {
+        #[test]
+        fn rectangles_match_closed_form(a in rect(), b in rect()) {
+            let ix = (a[1][0].min(b[1][0]) - a[0][0].max(b[0][0])).max(0.0);
+            let iy = (a[2][1].min(b[2][1]) - a[0][1].max(b[0][1])).max(0.0);
+            let got = intersection_area(&a, &b);
+            prop_assert!((got - ix * iy).abs() < 1e-9, "{} vs {}", got, ix * iy);
+            prop_assert!((got - intersection_area(&b, &a)).abs() < 1e-9);
+        }
+
+        #[test]
+        fn rotation_and_translation_invariant(a in rect(), b in rect(), th in 0.0f64..6.28, dx in -3.0f64..3.0) {
+            let (s, c) = th.sin_cos();
+            let t = |p: &Vec<[f64; 2]>| p.iter().map(|q| [c * q[0] - s * q[1] + dx, s * q[0] + c * q[1]]).collect::<Vec<_>>();
+            let i0 = intersection_area(&a, &b);
+            let i1 = intersection_area(&t(&a), &t(&b));
+            prop_assert!((i0 - i1).abs() < 1e-8, "{} vs {}", i0, i1);
+        }
+
+        #[test]
+        fn bounded_by_the_smaller_area(a in rect(), b in rect()) {
+            let i = intersection_area(&a, &b);
+            prop_assert!(i >= 0.0 && i <= signed_area(&a).min(signed_area(&b)) + 1e-12);
+        }
+    }
+}

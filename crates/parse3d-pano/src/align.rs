@@ -1,0 +1,210 @@
+//! Manhattan alignment of a panorama: detect line segments, find the three
+//! vanishing directions, rotate the panorama so that the vertical becomes
+//! `+z` and the walls are parallel to `±x` / `±y` (`CONVENTIONS.md`,
+//! "Panorama (equirectangular) frame", "Aligned panorama").
+//!
+//! Among the four rotations that do this (they differ by multiples of 90° of
+//! yaw), [`align`] returns the one closest to the identity, so an already
+//! aligned panorama stays put.
+//!
+//! ```
+//! use nalgebra::{Rotation3, Vector3};
+//! use parse3d_pano::align::aligned_from_directions;
+//! // A vertical tilted by 10° about x and walls yawed by 80°: the chosen
+//! // rotation undoes the tilt and turns the walls by −10° (not by 80°).
+//! let tilt = Rotation3::from_axis_angle(&Vector3::x_axis(), 10f64.to_radians());
+//! let yaw = Rotation3::from_axis_angle(&Vector3::z_axis(), 80f64.to_radians());
+//! let world = tilt * yaw;
+//! let dirs = [world * Vector3::z(), world * Vector3::x(), world * Vector3::y()].map(|v| v.into());
+//! let (r, vps) = aligned_from_directions(&dirs).unwrap();
+//! assert!((r * Vector3::from(vps[0]) - Vector3::z()).norm() < 1e-12);
+//! assert!(r.angle() < 15f64.to_radians());
+//! ```
+
+use std::time::Instant;
+
+use nalgebra::{Matrix3, Rotation3, Vector3};
+use parse3d_core::{CoreError, Image};
+
+use crate::PanoError;
+use crate::lines::{LineParams, LineSegment, detect_segments};
+use crate::rotate::rotate;
+use crate::vanishing::{VanishingParams, manhattan_directions};
+
+/// Parameters of [`align`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AlignParams {
+    /// Line segment detection.
+    pub lines: LineParams,
+    /// Vanishing-direction search.
+    pub vanishing: VanishingParams,
+}
+
+/// Wall-clock time of each stage of [`align`], seconds.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct AlignTimings {
+    /// Perspective views and line segment detection.
+    pub lines_s: f64,
+    /// Vanishing-direction search and refinement.
+    pub vanishing_s: f64,
+    /// Rotation of the image.
+    pub rotate_s: f64,
+}
+
+/// The result of [`align`].
+#[derive(Debug, Clone)]
+pub struct Alignment {
+    /// Maps rays of the input panorama to rays of the aligned one
+    /// (`r_aligned = R · r_input`, `CONVENTIONS.md`, "Transforms").
+    pub aligned_from_input: Rotation3<f64>,
+    /// Unit vanishing directions in the input frame: the vertical first
+    /// (pointing up, `z > 0`), then the directions `R` maps to `+x` and to
+    /// `+y`. Equivalently, the rows of `R` are `[vp[1], vp[2], vp[0]]`.
+    pub vanishing_points: [[f64; 3]; 3],
+    /// The aligned panorama (the input rotated by `aligned_from_input`).
+    pub image: Image<u8>,
+    /// The detected segments, in the input frame.
+    pub segments: Vec<LineSegment>,
+    /// Number of segments supporting each of `vanishing_points`.
+    pub inliers: [usize; 3],
+    /// Root-mean-square angular residual of the supporting segments, radians.
+    pub rms_residual_rad: f64,
+    /// Time spent in each stage.
+    pub timings: AlignTimings,
+}
+
+/// Aligns an RGB (or gray, or RGBA) panorama; see the module docs.
+///
+/// Errors: [`PanoError::ZeroSize`] for an empty image,
+/// [`PanoError::NotEquirect`] unless `W = 2H`,
+/// [`PanoError::NoVanishingDirections`] for a flat, dark or featureless
+/// panorama, and an invalid-parameter error for bad `params`.
+pub fn align(img: &Image<u8>, params: &AlignParams) -> Result<Alignment, PanoError> {
+    params.vanishing.validate()?;
+    let t0 = Instant::now();
+    let segments = detect_segments(img, &params.lines)?;
+    let t1 = Instant::now();
+    let frame = manhattan_directions(&segments, &params.vanishing)?;
+    let (aligned_from_input, vanishing_points) = aligned_from_directions(&frame.directions)?;
+    // Keep each inlier count with its direction after the reordering.
+    let inliers = vanishing_points.map(|vp| {
+        let v = Vector3::from(vp);
+        let k = (0..3)
+            .max_by(|&a, &b| v.dot(&Vector3::from(frame.directions[a])).abs().total_cmp(&v.dot(&Vector3::from(frame.directions[b])).abs()))
+            .unwrap_or(0);
+        frame.inliers[k]
+    });
+    let t2 = Instant::now();
+    let image = rotate(img, &aligned_from_input)?;
+    let t3 = Instant::now();
+    Ok(Alignment {
+        aligned_from_input,
+        vanishing_points,
+        image,
+        segments,
+        inliers,
+        rms_residual_rad: frame.rms_residual_rad,
+        timings: AlignTimings {
+            lines_s: (t1 - t0).as_secs_f64(),
+            vanishing_s: (t2 - t1).as_secs_f64(),
+            rotate_s: (t3 - t2).as_secs_f64(),
+        },
+    })
+}
+
+/// The rotation closest to the identity that maps `directions[0]` (the
+/// vertical) to `+z` and the two other (orthogonal) directions to `±x` and
+/// `±y`, with the vanishing points reordered and signed as in
+/// [`Alignment::vanishing_points`].
+///
+/// Fails with an invalid-parameter error unless the directions are finite,
+/// unit and mutually orthogonal (to 1e-6).
+pub fn aligned_from_directions(directions: &[[f64; 3]; 3]) -> Result<(Rotation3<f64>, [[f64; 3]; 3]), PanoError> {
+    let d = directions.map(Vector3::from);
+    let ok = d.iter().all(|v| v.iter().all(|c| c.is_finite()) && (v.norm() - 1.0).abs() < 1e-6)
+        && d[0].dot(&d[1]).abs() < 1e-6
+        && d[0].dot(&d[2]).abs() < 1e-6
+        && d[1].dot(&d[2]).abs() < 1e-6;
+    if !ok {
+        return Err(CoreError::invalid("vanishing directions", "must be three finite, unit, orthogonal vectors").into());
+    }
+    let up = if d[0].z >= 0.0 { d[0] } else { -d[0] };
+    let mut best: Option<(f64, Matrix3<f64>)> = None;
+    for x in [d[1], -d[1], d[2], -d[2]] {
+        let y = up.cross(&x);
+        let m = Matrix3::from_rows(&[x.transpose(), y.transpose(), up.transpose()]);
+        let tr = m.trace();
+        if best.as_ref().is_none_or(|(t, _)| tr > *t + 1e-12) {
+            best = Some((tr, m));
+        }
+    }
+    let m = best.map(|(_, m)| m).unwrap_or_else(Matrix3::identity);
+    let rot = Rotation3::from_matrix_eps(&m, 1e-12, 100, Rotation3::identity());
+    let rows = rot.matrix();
+    let vps = [
+        [rows[(2, 0)], rows[(2, 1)], rows[(2, 2)]],
+        [rows[(0, 0)], rows[(0, 1)], rows[(0, 2)]],
+        [rows[(1, 0)], rows[(1, 1)], rows[(1, 2)]],
+    ];
+    Ok((rot, vps))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn identity_stays_identity() {
+        let dirs = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]];
+        let (r, vps) = aligned_from_directions(&dirs).unwrap();
+        assert!(r.angle() < 1e-12);
+        assert_eq!(vps[1], [1.0, 0.0, 0.0]);
+        assert_eq!(vps[2], [0.0, 1.0, 0.0]);
+        // A downward vertical is flipped up.
+        let dirs = [[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
+        let (r, vps) = aligned_from_directions(&dirs).unwrap();
+        assert!(r.angle() < 1e-12 && vps[0][2] > 0.0);
+    }
+
+    #[test]
+    fn bad_directions_are_rejected() {
+        assert!(aligned_from_directions(&[[0.0; 3]; 3]).is_err());
+        assert!(aligned_from_directions(&[[0.0, 0.0, 1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]).is_err());
+        assert!(aligned_from_directions(&[[f64::NAN, 0.0, 1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]).is_err());
+    }
+
+    #[test]
+    fn flat_and_black_panoramas_have_no_vanishing_directions() {
+        for v in [0u8, 128] {
+            let img = Image::from_vec(256, 128, 3, vec![v; 256 * 128 * 3]).unwrap();
+            assert!(matches!(align(&img, &AlignParams::default()), Err(PanoError::NoVanishingDirections(_))));
+        }
+    }
+
+    #[test]
+    fn non_equirect_and_empty_inputs_fail() {
+        let img = Image::from_vec(300, 100, 3, vec![0u8; 300 * 100 * 3]).unwrap();
+        assert!(matches!(align(&img, &AlignParams::default()), Err(PanoError::NotEquirect { .. })));
+        let img = Image::<u8>::new(0, 0, 3);
+        assert!(matches!(align(&img, &AlignParams::default()), Err(PanoError::ZeroSize { .. })));
+    }
+
+    proptest! {
+        #[test]
+        fn result_is_the_smallest_of_the_four_yaws(rx in -0.35f64..0.35, ry in -0.35f64..0.35, yaw in -3.14f64..3.14) {
+            let world = Rotation3::from_euler_angles(rx, ry, 0.0) * Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
+            let dirs = [world * Vector3::z(), world * Vector3::x(), world * Vector3::y()].map(|v| v.into());
+            let (r, vps) = aligned_from_directions(&dirs).unwrap();
+            // R maps the vanishing points to +z, +x, +y.
+            prop_assert!((r * Vector3::from(vps[0]) - Vector3::z()).norm() < 1e-9);
+            prop_assert!((r * Vector3::from(vps[1]) - Vector3::x()).norm() < 1e-9);
+            prop_assert!((r * Vector3::from(vps[2]) - Vector3::y()).norm() < 1e-9);
+            // No other quarter turn about the aligned z is closer to the identity.
+            for k in 1..4 {
+                let q = Rotation3::from_axis_angle(&Vector3::z_axis(), k as f64 * std::f64::consts::FRAC_PI_2) * r;
+                prop_assert!(q.angle() >= r.angle() - 1e-9);
+            }
+        }
+    }
+}

@@ -1,0 +1,335 @@
+//! Pixel types and bilinear sampling of panoramas and plain images.
+//!
+//! [`Sample`] is the value type of an image that the projections of this
+//! crate can resample: `u8` (rounded to the nearest value) and `f32`.
+//! [`bilinear_equirect`] samples an equirectangular panorama at continuous
+//! pixel-index coordinates (integers are pixel centres, see `CONVENTIONS.md`,
+//! "Panorama (equirectangular) frame"), wrapping across the ±180° seam;
+//! [`bilinear_clamped`] samples a plain image (a perspective view, a cube
+//! face), clamping to its border.
+//!
+//! ```
+//! use parse3d_core::Image;
+//! use parse3d_pano::sample::bilinear_equirect;
+//!
+//! // A 4x2 panorama whose columns hold 0, 100, 200, 40.
+//! let img = Image::from_vec(4, 2, 1, vec![0u8, 100, 200, 40, 0, 100, 200, 40]).unwrap();
+//! let mut out = [0u8; 1];
+//! bilinear_equirect(&img, 1.5, 0.0, &mut out);
+//! assert_eq!(out[0], 150);
+//! // Half-way between the last column and the first: wraps across the seam.
+//! bilinear_equirect(&img, 3.5, 0.0, &mut out);
+//! assert_eq!(out[0], 20);
+//! ```
+
+use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+
+use parse3d_core::{CoreError, Image};
+
+use crate::PanoError;
+
+/// A pixel value type that can be interpolated.
+///
+/// Interpolation runs in `f32`; [`Sample::from_f32`] converts back, rounding
+/// to the nearest value and saturating for integer types.
+pub trait Sample: Copy + Send + Sync + Default + 'static {
+    /// The value as `f32`, unscaled (a `u8` 200 becomes 200.0).
+    fn to_f32(self) -> f32;
+    /// The nearest value of this type to `v`; integer types clamp to their
+    /// range and map NaN to 0.
+    fn from_f32(v: f32) -> Self;
+    /// The index of the first NaN or infinite value of `values`, if any.
+    fn first_non_finite(values: &[Self]) -> Option<usize>;
+}
+
+impl Sample for u8 {
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self as f32
+    }
+
+    #[inline(always)]
+    fn from_f32(v: f32) -> Self {
+        // `as` saturates and maps NaN to 0.
+        (v + 0.5) as u8
+    }
+
+    fn first_non_finite(_values: &[Self]) -> Option<usize> {
+        None
+    }
+}
+
+impl Sample for f32 {
+    #[inline(always)]
+    fn to_f32(self) -> f32 {
+        self
+    }
+
+    #[inline(always)]
+    fn from_f32(v: f32) -> Self {
+        v
+    }
+
+    fn first_non_finite(values: &[Self]) -> Option<usize> {
+        values.iter().position(|v| !v.is_finite())
+    }
+}
+
+/// Blends four pixels with bilinear weights `fx` (toward the `*1*` column)
+/// and `fy` (toward the `*_1` row) into `out`.
+#[inline(always)]
+pub(crate) fn blend4<T: Sample>(p00: &[T], p10: &[T], p01: &[T], p11: &[T], fx: f32, fy: f32, out: &mut [T]) {
+    let w00 = (1.0 - fx) * (1.0 - fy);
+    let w10 = fx * (1.0 - fy);
+    let w01 = (1.0 - fx) * fy;
+    let w11 = fx * fy;
+    for ((((o, a), b), c), d) in out.iter_mut().zip(p00).zip(p10).zip(p01).zip(p11) {
+        *o = T::from_f32(w00 * a.to_f32() + w10 * b.to_f32() + w01 * c.to_f32() + w11 * d.to_f32());
+    }
+}
+
+/// Row index and weight of a continuous row `py` clamped to `[0, h − 1]`.
+#[inline(always)]
+fn clamped_axis(p: f64, n: usize) -> (usize, usize, f32) {
+    let max = (n - 1) as f64;
+    // NaN compares false both ways and ends up at 0.
+    let p = if p > 0.0 { if p < max { p } else { max } } else { 0.0 };
+    let p0 = p.floor();
+    let i0 = p0 as usize;
+    let i1 = if i0 + 1 < n { i0 + 1 } else { i0 };
+    (i0, i1, (p - p0) as f32)
+}
+
+/// Samples the equirectangular panorama `img` at continuous pixel-index
+/// coordinates `(px, py)` (integers are pixel centres) with bilinear
+/// interpolation, writing one value per channel into `out`.
+///
+/// Columns wrap across the ±180° seam; rows are clamped to the first and last
+/// row. Only `min(out.len(), img.channels())` values are written. An empty
+/// image writes `T::default()`; non-finite coordinates never panic (they give
+/// NaN for `f32` and 0 for `u8`, or a clamped border value).
+#[inline]
+pub fn bilinear_equirect<T: Sample>(img: &Image<T>, px: f64, py: f64, out: &mut [T]) {
+    let (w, h, c) = (img.width(), img.height(), img.channels());
+    if w == 0 || h == 0 {
+        out.fill(T::default());
+        return;
+    }
+    let x0f = px.floor();
+    let fx = (px - x0f) as f32;
+    let x0 = (x0f as i64).rem_euclid(w as i64) as usize;
+    let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
+    let (y0, y1, fy) = clamped_axis(py, h);
+    let data = img.data();
+    let (r0, r1) = (y0 * w, y1 * w);
+    let n = c.min(out.len());
+    let at = |o: usize| &data[o * c..o * c + n];
+    blend4(at(r0 + x0), at(r0 + x1), at(r1 + x0), at(r1 + x1), fx, fy, &mut out[..n]);
+}
+
+/// Samples the plain image `img` at continuous coordinates `(x, y)` (OpenCV
+/// convention: integers are pixel centres) with bilinear interpolation,
+/// clamping both coordinates to the image. Writes
+/// `min(out.len(), img.channels())` values; an empty image writes
+/// `T::default()`.
+///
+/// ```
+/// use parse3d_core::Image;
+/// use parse3d_pano::sample::bilinear_clamped;
+///
+/// let img = Image::from_vec(2, 2, 1, vec![0.0f32, 1.0, 2.0, 3.0]).unwrap();
+/// let mut out = [0.0f32];
+/// bilinear_clamped(&img, 0.5, 0.5, &mut out);
+/// assert!((out[0] - 1.5).abs() < 1e-6);
+/// bilinear_clamped(&img, -3.0, 9.0, &mut out); // clamped to pixel (0, 1)
+/// assert_eq!(out[0], 2.0);
+/// ```
+#[inline]
+pub fn bilinear_clamped<T: Sample>(img: &Image<T>, x: f64, y: f64, out: &mut [T]) {
+    let (w, h, c) = (img.width(), img.height(), img.channels());
+    if w == 0 || h == 0 {
+        out.fill(T::default());
+        return;
+    }
+    let (x0, x1, fx) = clamped_axis(x, w);
+    let (y0, y1, fy) = clamped_axis(y, h);
+    let data = img.data();
+    let (r0, r1) = (y0 * w, y1 * w);
+    let n = c.min(out.len());
+    let at = |o: usize| &data[o * c..o * c + n];
+    blend4(at(r0 + x0), at(r0 + x1), at(r1 + x0), at(r1 + x1), fx, fy, &mut out[..n]);
+}
+
+/// `atan2(y, x)` by a minimax polynomial (Cephes' `atanf`), accurate to
+/// about 2e-7 rad: 1e-4 pixel on a 4096-wide panorama, about four times
+/// faster than `f64::atan2`. Returns 0 for `(0, 0)`.
+#[inline(always)]
+pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
+    let ax = x.abs();
+    let ay = y.abs();
+    let (num, den, swap) = if ay > ax { (ax, ay, true) } else { (ay, ax, false) };
+    if den == 0.0 {
+        return 0.0;
+    }
+    // t in [0, 1]; reduce further to [0, tan(π/8)].
+    let t = num / den;
+    let (t, base) = if t > 0.414_213_562_373_095 { ((t - 1.0) / (t + 1.0), FRAC_PI_4) } else { (t, 0.0) };
+    let z = t * t;
+    let p = (((8.053_744_495_38e-2 * z - 1.387_768_560_32e-1) * z + 1.997_771_064_78e-1) * z - 3.333_294_915_39e-1)
+        * z
+        * t
+        + t;
+    let mut a = base + p;
+    if swap {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    if y < 0.0 { -a } else { a }
+}
+
+/// Continuous equirectangular pixel `(px, py)` of a ray of any non-zero
+/// length, `px` in `[−0.5, w − 0.5)`; the fast counterpart of
+/// [`parse3d_core::equirect::px_from_ray`] used in the per-pixel loops.
+#[inline(always)]
+pub(crate) fn fast_px_from_ray(r: [f64; 3], w: usize, h: usize) -> (f64, f64) {
+    let lon = fast_atan2(r[0], r[1]);
+    let lat = fast_atan2(r[2], (r[0] * r[0] + r[1] * r[1]).sqrt());
+    let wf = w as f64;
+    let mut px = (lon / TAU + 0.5) * wf - 0.5;
+    if px < -0.5 {
+        px += wf;
+    } else if px >= wf - 0.5 {
+        px -= wf;
+    }
+    (px, (0.5 - lat / PI) * h as f64 - 0.5)
+}
+
+/// Fails unless `img` is non-empty and finite, naming `what`.
+pub(crate) fn check_image<T: Sample>(img: &Image<T>, what: &str) -> Result<(), PanoError> {
+    if img.width() == 0 || img.height() == 0 {
+        return Err(PanoError::ZeroSize { what: what.to_string(), width: img.width(), height: img.height() });
+    }
+    if let Some(index) = T::first_non_finite(img.data()) {
+        return Err(CoreError::NonFinite { what: what.to_string(), index }.into());
+    }
+    Ok(())
+}
+
+/// Fails unless `img` is a non-empty, finite, 2:1 panorama, naming `what`.
+pub(crate) fn check_equirect<T: Sample>(img: &Image<T>, what: &str) -> Result<(), PanoError> {
+    check_equirect_size(img.width(), img.height(), what)?;
+    check_image(img, what)
+}
+
+/// Fails unless `width x height` is a non-empty 2:1 size, naming `what`.
+pub(crate) fn check_equirect_size(width: usize, height: usize, what: &str) -> Result<(), PanoError> {
+    if width == 0 || height == 0 {
+        return Err(PanoError::ZeroSize { what: what.to_string(), width, height });
+    }
+    if width != 2 * height {
+        return Err(PanoError::NotEquirect { what: what.to_string(), width, height });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parse3d_core::equirect;
+    use proptest::prelude::*;
+
+    #[test]
+    fn u8_rounds_and_saturates() {
+        assert_eq!(u8::from_f32(127.49), 127);
+        assert_eq!(u8::from_f32(127.5), 128);
+        assert_eq!(u8::from_f32(300.0), 255);
+        assert_eq!(u8::from_f32(-4.0), 0);
+        assert_eq!(u8::from_f32(f32::NAN), 0);
+        assert_eq!(f32::first_non_finite(&[0.0, 1.0, f32::INFINITY]), Some(2));
+        assert_eq!(u8::first_non_finite(&[0, 1]), None);
+    }
+
+    #[test]
+    fn equirect_sampling_wraps_and_clamps() {
+        let img = Image::from_vec(4, 2, 2, (0..16).map(|v| v as f32).collect()).unwrap();
+        let mut out = [0.0f32; 2];
+        // Exactly on a pixel centre.
+        bilinear_equirect(&img, 2.0, 1.0, &mut out);
+        assert_eq!(out, [12.0, 13.0]);
+        // Left of column 0 wraps to column 3.
+        bilinear_equirect(&img, -0.5, 0.0, &mut out);
+        assert!((out[0] - 3.0).abs() < 1e-6, "{out:?}");
+        // Rows clamp.
+        bilinear_equirect(&img, 1.0, -7.0, &mut out);
+        assert_eq!(out, [2.0, 3.0]);
+        bilinear_equirect(&img, 1.0, 9.0, &mut out);
+        assert_eq!(out, [10.0, 11.0]);
+        // A whole turn is the same column.
+        bilinear_equirect(&img, 1.0 + 4.0 * 1000.0, 0.0, &mut out);
+        assert_eq!(out, [2.0, 3.0]);
+    }
+
+    #[test]
+    fn bad_coordinates_and_empty_images_do_not_panic() {
+        let img = Image::from_vec(4, 2, 1, vec![7u8; 8]).unwrap();
+        let mut out = [1u8];
+        for (x, y) in [(f64::NAN, 0.0), (0.0, f64::NAN), (f64::INFINITY, f64::NEG_INFINITY), (1e300, -1e300)] {
+            bilinear_equirect(&img, x, y, &mut out);
+            bilinear_clamped(&img, x, y, &mut out);
+        }
+        let empty = Image::<f32>::new(0, 0, 3);
+        let mut out = [5.0f32; 3];
+        bilinear_equirect(&empty, 1.0, 1.0, &mut out);
+        assert_eq!(out, [0.0; 3]);
+        bilinear_clamped(&empty, 1.0, 1.0, &mut out);
+        // A short output buffer gets the first channels only.
+        let img3 = Image::from_vec(1, 1, 3, vec![1u8, 2, 3]).unwrap();
+        let mut short = [0u8; 2];
+        bilinear_clamped(&img3, 0.0, 0.0, &mut short);
+        assert_eq!(short, [1, 2]);
+    }
+
+    #[test]
+    fn validation() {
+        assert!(matches!(check_equirect(&Image::<u8>::new(0, 0, 1), "p"), Err(PanoError::ZeroSize { .. })));
+        assert!(matches!(check_equirect(&Image::<u8>::new(5, 2, 1), "p"), Err(PanoError::NotEquirect { .. })));
+        let mut img = Image::<f32>::new(4, 2, 1);
+        img.data_mut()[3] = f32::NAN;
+        assert!(matches!(
+            check_equirect(&img, "p"),
+            Err(PanoError::Core(CoreError::NonFinite { index: 3, .. }))
+        ));
+        assert!(check_equirect(&Image::<u8>::new(4, 2, 3), "p").is_ok());
+    }
+
+    proptest! {
+        #[test]
+        fn fast_atan2_matches_std(y in -10.0f64..10.0, x in -10.0f64..10.0) {
+            prop_assert!((fast_atan2(y, x) - y.atan2(x)).abs() < 3e-7);
+        }
+
+        #[test]
+        fn fast_px_from_ray_matches_core(px in -0.49f64..2047.49, py in 0.0f64..1023.0, s in 0.1f64..10.0) {
+            let r = equirect::ray_from_px(px, py, 2048, 1024);
+            let (qx, qy) = fast_px_from_ray([r[0] * s, r[1] * s, r[2] * s], 2048, 1024);
+            let (ex, ey) = equirect::px_from_ray(r, 2048, 1024);
+            // Columns may differ by a whole turn right at the seam.
+            let dx = (qx - ex).abs();
+            prop_assert!(dx.min((dx - 2048.0).abs()) < 1e-3, "{} vs {}", qx, ex);
+            prop_assert!((qy - ey).abs() < 1e-3);
+        }
+
+        #[test]
+        fn bilinear_reproduces_linear_ramps(x in 0.0f64..9.0, y in 0.0f64..5.0) {
+            // A planar image is reproduced exactly by bilinear interpolation.
+            let (w, h) = (10usize, 6usize);
+            let data: Vec<f32> = (0..w * h).map(|k| (2 * (k % w) + 3 * (k / w)) as f32).collect();
+            let img = Image::from_vec(w, h, 1, data).unwrap();
+            let mut out = [0.0f32];
+            bilinear_clamped(&img, x, y, &mut out);
+            prop_assert!((out[0] as f64 - (2.0 * x + 3.0 * y)).abs() < 1e-4);
+        }
+    }
+}

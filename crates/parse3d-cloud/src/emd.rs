@@ -229,12 +229,14 @@ fn find_path(
         pred[k] = start;
     }
     let mut final_j = NONE;
+    // The distance of the columns on the scan list cols[lo..hi].
+    let mut mind = 0.0;
     while final_j == NONE {
         if lo == hi {
             n_ready = lo;
             // Collect the columns at the minimum distance into cols[lo..hi].
             hi = lo + 1;
-            let mut mind = d[cols[lo]];
+            mind = d[cols[lo]];
             for k in hi..n {
                 let j = cols[k];
                 if d[j] <= mind {
@@ -259,7 +261,6 @@ fn find_path(
                 let j = cols[lo];
                 lo += 1;
                 let i = y[j];
-                let mind = d[j];
                 let ri = &cost[i * n..(i + 1) * n];
                 let h = ri[j] - v[j] - mind;
                 let mut k = hi;
@@ -284,7 +285,6 @@ fn find_path(
             }
         }
     }
-    let mind = d[cols[lo]];
     for &j in &cols[..n_ready] {
         v[j] += d[j] - mind;
     }
@@ -377,7 +377,7 @@ pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApp
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kdtree::tests::random_cloud;
+    use crate::testutil::random_cloud;
 
     /// Brute force over all permutations (n ≤ 7).
     fn brute(a: &[[f32; 3]], b: &[[f32; 3]]) -> f64 {

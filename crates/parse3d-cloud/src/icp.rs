@@ -371,25 +371,7 @@ pub fn icp(src: &[[f32; 3]], dst: &[[f32; 3]], params: &IcpParams) -> Result<Icp
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::{Rng, SeedableRng};
-
-    /// A closed box surface of `n` random points (rich in all directions).
-    pub(crate) fn box_surface(n: usize, seed: u64) -> Vec<[f32; 3]> {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-        let size = [1.0f32, 0.7, 0.4];
-        (0..n)
-            .map(|_| {
-                let face = rng.random_range(0..6);
-                let axis = face / 2;
-                let mut p = [0f32; 3];
-                for a in 0..3 {
-                    p[a] = rng.random_range(0.0..size[a]);
-                }
-                p[axis] = if face % 2 == 0 { 0.0 } else { size[axis] };
-                p
-            })
-            .collect()
-    }
+    use crate::testutil::box_surface;
 
     fn rigid(angle: f64, axis: [f64; 3], t: [f64; 3]) -> Pose {
         let r = Rotation3::from_axis_angle(&nalgebra::Unit::new_normalize(Vector3::from(axis)), angle);

@@ -314,13 +314,8 @@ impl KdTree {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testutil::random_cloud;
     use proptest::prelude::*;
-    use rand::{Rng, SeedableRng};
-
-    pub(crate) fn random_cloud(n: usize, seed: u64) -> Vec<[f32; 3]> {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-        (0..n).map(|_| [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)]).collect()
-    }
 
     fn brute_knn(pts: &[[f32; 3]], q: [f32; 3], k: usize) -> Vec<f32> {
         let mut d: Vec<f32> = pts.iter().map(|p| dist2(p, &q)).collect();

@@ -10,12 +10,17 @@ pub mod downsample;
 pub mod emd;
 pub mod error;
 pub mod icp;
+pub mod io;
 pub mod kdtree;
 mod linalg;
 pub mod metrics;
 pub mod normals;
 pub mod outliers;
 pub mod ransac;
+pub mod surface_distance;
+pub mod voxel;
+#[cfg(test)]
+mod testutil;
 
 pub use error::{CloudError, Pose};
 pub use kdtree::{KdTree, Neighbours};

@@ -30,17 +30,6 @@ impl Moments {
         self.sq[5] += z * z;
     }
 
-    pub fn merge(mut self, o: Self) -> Self {
-        self.n += o.n;
-        for k in 0..3 {
-            self.sum[k] += o.sum[k];
-        }
-        for k in 0..6 {
-            self.sq[k] += o.sq[k];
-        }
-        self
-    }
-
     pub fn centroid(&self) -> [f64; 3] {
         [self.sum[0] / self.n, self.sum[1] / self.n, self.sum[2] / self.n]
     }

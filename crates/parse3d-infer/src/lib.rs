@@ -8,6 +8,8 @@
 
 pub mod contract;
 pub mod error;
+pub mod output;
+pub mod pipeline;
 pub mod preprocess;
 pub mod runtime;
 pub mod session;

@@ -97,7 +97,7 @@ pub fn line_map(
         }
         let a = aligned_from_input * Vector3::from(s.start);
         let b = n.cross(&a);
-        let mut t = 0.0;
+        let mut t = 0.0_f64;
         loop {
             let tt = t.min(s.length_rad);
             let (st, ct) = tt.sin_cos();
@@ -117,7 +117,7 @@ pub fn line_map(
             if tt >= s.length_rad {
                 break;
             }
-            let cos_lat = (1.0 - p.z * p.z).max(0.0).sqrt();
+            let cos_lat = (1.0 - p.z * p.z).max(0.0_f64).sqrt();
             t += 0.5 * pixel_rad * cos_lat.max(0.02);
         }
     });

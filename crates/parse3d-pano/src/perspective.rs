@@ -282,11 +282,15 @@ mod tests {
         let img = e2p(&pano, &view).unwrap();
         // The view centre is the zenith; with clamped rows it reads row 0.
         assert!(img.pixel(16, 16)[1] < 1.0, "{:?}", img.pixel(16, 16));
-        // The bottom of the view leans toward the front (lon 0, the centre column).
+        // The bottom of the view leans toward the front (lon 0, the centre column), the top
+        // toward the back, both at the same latitude.
         let bottom = img.pixel(16, 32);
-        assert!((bottom[0] as f64 - (0.5 * w as f64 - 0.5)).abs() < 1.0, "{bottom:?}");
-        let top = img.pixel(16, 0);
-        assert!(top[0] < 1.0 || top[0] as f64 > w as f64 - 2.0, "{top:?}");
+        let (_, row) = equirect::px_from_ray(view.ray_in_pano(16.0, 32.0), w, h);
+        assert!((bottom[0] as f64 - (0.5 * w as f64 - 0.5)).abs() < 1e-3, "{bottom:?}");
+        assert!((bottom[1] as f64 - row).abs() < 1e-3 && row > 30.0, "{bottom:?} vs row {row}");
+        let top_ray = view.ray_in_pano(16.0, 0.0);
+        assert!(top_ray[1] < -0.4 && top_ray[0].abs() < 1e-9, "{top_ray:?}");
+        assert!((img.pixel(16, 0)[1] - bottom[1]).abs() < 1e-3);
     }
 
     #[test]

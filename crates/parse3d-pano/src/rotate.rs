@@ -106,7 +106,7 @@ pub fn rotation_from_rows(rows: [[f64; 3]; 3]) -> Result<Rotation3<f64>, PanoErr
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use nalgebra::Vector3;
     use proptest::prelude::*;

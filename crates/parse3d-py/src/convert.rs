@@ -13,3 +13,11 @@ pub fn core_err(e: CoreError) -> PyErr {
         _ => PyValueError::new_err(e.to_string()),
     }
 }
+
+/// Maps a panorama error to `OSError` (files) or `ValueError` (everything else).
+pub fn pano_err(e: parse3d_pano::PanoError) -> PyErr {
+    match e {
+        parse3d_pano::PanoError::Core(c) => core_err(c),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}

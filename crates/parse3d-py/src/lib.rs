@@ -7,11 +7,13 @@ mod convert;
 mod geometry;
 mod geometry_cloud;
 mod geometry_mesh;
+mod pano;
 
 /// The native module; `python/parse3d` arranges it into submodules.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
+    pano::register(m)?;
     Ok(())
 }

@@ -86,8 +86,8 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
     if bon.len() != 2 * w || w < 32 {
         return Err(CoreError::shape("bon", format!("2·W = {} values (W = {w} from cor, W >= 32)", 2 * w), bon.len().to_string()).into());
     }
-    parse3d_core::check_finite_f32("bon", bon)?;
-    parse3d_core::check_finite_f32("cor", cor)?;
+    parse3d_core::error::check_finite_f32("bon", bon)?;
+    parse3d_core::error::check_finite_f32("cor", cor)?;
     let h = w / 2;
     let (pts, ceiling0) = ColumnPoints::from_boundaries(&bon[..w], &bon[w..], params.camera_height_m, 0.5 * PI / h as f64)
         .ok_or_else(|| CoreError::degenerate("bon", "fewer than 8 columns have the ceiling above and the floor below the horizon"))?;
@@ -133,12 +133,12 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
             if !is_valid(&m, min_edge) {
                 return;
             }
-            let (poly, _) = assemble(&m)?;
-            let (chi2, n) = boundary_chi2(&pts, &yw, &poly);
-            if best.as_ref().is_none_or(|b| chi2 < b.2) {
-                best = Some((m, cols, chi2, n));
+            if let Some((poly, _)) = assemble(&m) {
+                let (chi2, n) = boundary_chi2(&pts, &yw, &poly);
+                if best.as_ref().is_none_or(|b| chi2 < b.2) {
+                    best = Some((m, cols, chi2, n));
+                }
             }
-            Some(())
         };
         if peaks.len() >= 4 {
             let mut cols: Vec<usize> = peaks[..4].iter().map(|p| p.column).collect();

@@ -1,0 +1,73 @@
+//! Writing the pipeline's results for one panorama into its output folder.
+//!
+//! | file | content |
+//! |---|---|
+//! | `aligned.png` | the panorama the network saw, at its original size (aligned unless `--no-align`) |
+//! | `raw/<output>.npy` | with `save_raw`: each model output exactly as the model returned it (unmirrored run) |
+//! | `<role>.npy` | with `save_raw`: each output by contract role after checking, heat maps as probabilities, flip-averaged under flip TTA |
+//!
+//! Every file is written atomically (`parse3d_core::io::write_atomic`).
+
+use std::path::Path;
+
+use parse3d_core::CoreError;
+use parse3d_core::image::save_png;
+use parse3d_core::npy::write_npy;
+
+use crate::InferError;
+use crate::pipeline::PanoResult;
+
+/// Fails unless a file can be created in `dir` (checked up front so a batch
+/// does not run the network on every image only to fail writing).
+pub fn check_writable(dir: &Path) -> Result<(), InferError> {
+    let probe = dir.join(format!(".parse3d-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").map_err(|e| CoreError::io(dir, e))?;
+    std::fs::remove_file(&probe).map_err(|e| CoreError::io(&probe, e))?;
+    Ok(())
+}
+
+/// Writes `result` (computed from `input`) into `dir`, creating it; see the
+/// module docs for the files.
+pub fn write_result(dir: &Path, input: &Path, result: &PanoResult, save_raw: bool) -> Result<(), InferError> {
+    let _ = input;
+    std::fs::create_dir_all(dir).map_err(|e| CoreError::io(dir, e))?;
+    save_png(&result.aligned, &dir.join("aligned.png"))?;
+    if save_raw {
+        let raw_dir = dir.join("raw");
+        std::fs::create_dir_all(&raw_dir).map_err(|e| CoreError::io(&raw_dir, e))?;
+        for t in &result.prediction.raw {
+            write_npy(&raw_dir.join(format!("{}.npy", safe_file_name(&t.name))), &t.shape, &t.data)?;
+        }
+        for (role, shape, data) in &result.prediction.outputs.tensors {
+            write_npy(&dir.join(format!("{role}.npy")), shape, data)?;
+        }
+    }
+    Ok(())
+}
+
+/// An output name made safe as a file name (`/`, `\`, `:` and control
+/// characters become `_`; an empty name becomes `output`).
+pub fn safe_file_name(name: &str) -> String {
+    let s: String =
+        name.chars().map(|c| if c == '/' || c == '\\' || c == ':' || c.is_control() { '_' } else { c }).collect();
+    if s.is_empty() || s == "." || s == ".." { "output".into() } else { s }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn safe_names() {
+        assert_eq!(safe_file_name("a/b:c"), "a_b_c");
+        assert_eq!(safe_file_name(".."), "output");
+        assert_eq!(safe_file_name("1087"), "1087");
+    }
+
+    #[test]
+    fn unwritable_folder_is_reported() {
+        assert!(check_writable(Path::new("/nonexistent-parse3d-dir")).is_err());
+        let d = tempfile::tempdir().unwrap();
+        assert!(check_writable(d.path()).is_ok());
+    }
+}

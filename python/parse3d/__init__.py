@@ -4,8 +4,8 @@ The heavy lifting happens in Rust (``parse3d._native``); this package only
 arranges it into submodules. Frames, units and signs: see CONVENTIONS.md.
 """
 
-from . import _native, geometry
+from . import _native, geometry, pano
 
 __version__: str = _native.__version__
 
-__all__ = ["__version__", "geometry"]
+__all__ = ["__version__", "geometry", "pano"]

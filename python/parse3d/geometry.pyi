@@ -2,3 +2,41 @@
 
 import numpy as np
 import numpy.typing as npt
+
+# --- Point clouds and 3D metrics (parse3d-cloud). Points: N x 3 float32 or float64.
+
+def chamfer(a: npt.ArrayLike, b: npt.ArrayLike, squared: bool = False) -> float:
+    """Chamfer distance: mean_a d(a, B) + mean_b d(b, A) (Euclidean), or the
+    sum of the two mean squared distances when ``squared``."""
+
+def emd(a: npt.ArrayLike, b: npt.ArrayLike, exact: bool = True) -> float:
+    """Earth mover's distance (mean matched distance) of clouds of equal size;
+    exact, or an auction certified within 1% above the exact value."""
+
+def fscore(a: npt.ArrayLike, b: npt.ArrayLike, tau: float) -> float:
+    """F-score of prediction ``a`` against reference ``b`` at distance ``tau`` > 0."""
+
+def estimate_normals(
+    points: npt.ArrayLike, k: int = 6, viewpoint: tuple[float, float, float] | None = None
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """(normals N x 3, scales N): kNN plane-fit normals facing ``viewpoint``
+    (default the origin) and the mean distance to the two nearest points."""
+
+def icp(
+    src: npt.ArrayLike,
+    dst: npt.ArrayLike,
+    mode: str = "point_to_point",
+    max_distance: float = 0.05,
+    max_iterations: int = 30,
+) -> tuple[npt.NDArray[np.float64], float]:
+    """(dst_from_src 4 x 4, final RMSE). ``mode``: "point_to_point",
+    "point_to_plane" or "translation"."""
+
+def voxelize(
+    vertices: npt.ArrayLike, faces: npt.ArrayLike, resolution: int, solid: bool = True
+) -> npt.NDArray[np.bool_]:
+    """Occupancy (resolution, resolution, resolution) indexed [x, y, z] over
+    the cube around the mesh bounds: surface voxels, plus the interior if ``solid``."""
+
+def voxel_iou(a: npt.NDArray[np.bool_], b: npt.NDArray[np.bool_]) -> float:
+    """Intersection over union of two boolean arrays of equal shape."""

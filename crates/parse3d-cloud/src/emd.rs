@@ -369,8 +369,11 @@ pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApp
             let assignment = x.iter().map(|&j| j as u32).collect();
             return Ok(EmdApprox { mean_distance: primal / n as f64, lower_bound: dual.max(0.0) / n as f64, assignment });
         }
-        // ε-complementary slackness bounds the gap by nε; aim past the target.
-        eps = (eps / 6.0).min(0.5 * rel_tol * dual.max(0.0) / n as f64).max(eps_floor);
+        // ε-complementary slackness bounds the gap by nε: aim for half the
+        // target, but shrink ε by at most 6x per phase so each phase stays
+        // cheap (the ε-scaling bound).
+        let target = 0.5 * rel_tol * dual.max(0.0) / n as f64;
+        eps = (eps / 6.0).max(target.min(eps / 2.0)).max(eps_floor);
     }
 }
 

@@ -356,6 +356,11 @@ fn solve_update(acc: &Accum, mode: IcpMode) -> Option<Pose> {
     }
 }
 
+/// `pose · p` for every point, in parallel (e.g. to apply an ICP result).
+pub fn transform_points(pose: &Pose, points: &[[f32; 3]]) -> Vec<[f32; 3]> {
+    points.par_iter().map(|p| transform_point(pose, p)).collect()
+}
+
 /// Aligns `src` to `dst` in one call: builds the target (estimating its
 /// normals with the default [`NormalParams`] for point-to-plane) and runs
 /// [`IcpTarget::align`].

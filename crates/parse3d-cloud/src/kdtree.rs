@@ -166,9 +166,10 @@ impl KdTree {
         self.points.is_empty()
     }
 
-    /// The nearest point to `q`: its input index and squared distance.
+    /// The nearest point to `q`: its input index and squared distance (NaN,
+    /// with some index, for a non-finite query).
     pub fn nearest(&self, q: [f32; 3]) -> (u32, f32) {
-        let mut best = (u32::MAX, f32::INFINITY);
+        let mut best = (0, dist2(&self.points[0], &q));
         self.nearest_rec(0, 0, self.points.len(), &q, &mut best);
         (self.ids[best.0 as usize], best.1)
     }
@@ -200,7 +201,8 @@ impl KdTree {
 
     /// The `k` nearest points to `q`, nearest first, as `(dist2, input index)`
     /// pairs written into `out` (cleared first; its capacity is reused). Fewer
-    /// than `k` come back when the tree holds fewer points.
+    /// than `k` come back when the tree holds fewer points, none for a
+    /// non-finite query.
     pub fn knn_into(&self, q: [f32; 3], k: usize, out: &mut Vec<(f32, u32)>) {
         out.clear();
         if k == 0 {
@@ -265,14 +267,16 @@ impl KdTree {
     }
 
     /// The nearest tree point of every query (in parallel): input indices and
-    /// squared distances, one per query.
-    pub fn nearest_batch(&self, queries: &[[f32; 3]]) -> (Vec<u32>, Vec<f32>) {
-        queries.par_iter().with_min_len(256).map(|&q| self.nearest(q)).unzip()
+    /// squared distances, one per query. Queries must be finite.
+    pub fn nearest_batch(&self, queries: &[[f32; 3]]) -> Result<(Vec<u32>, Vec<f32>), CloudError> {
+        check_cloud("kd-tree queries", queries, 0)?;
+        Ok(queries.par_iter().with_min_len(256).map(|&q| self.nearest(q)).unzip())
     }
 
     /// The `k` nearest tree points of every query, in parallel. `k` must be in
-    /// `1..=len()`.
+    /// `1..=len()` and the queries finite.
     pub fn knn_batch(&self, queries: &[[f32; 3]], k: usize) -> Result<Neighbours, CloudError> {
+        check_cloud("kd-tree queries", queries, 0)?;
         if k == 0 || k > self.len() {
             return Err(CloudError::invalid(
                 "k (neighbours per query)",
@@ -295,8 +299,9 @@ impl KdTree {
     }
 
     /// Input indices of the tree points within `radius` of each query, in
-    /// parallel (one list per query, unsorted).
+    /// parallel (one list per query, unsorted). Queries must be finite.
     pub fn within_batch(&self, queries: &[[f32; 3]], radius: f32) -> Result<Vec<Vec<u32>>, CloudError> {
+        check_cloud("kd-tree queries", queries, 0)?;
         if !(radius.is_finite() && radius >= 0.0) {
             return Err(CloudError::invalid("search radius", format!("expected a finite value >= 0, found {radius}")));
         }
@@ -370,6 +375,12 @@ mod tests {
         assert!(tree.knn_batch(&[[0.0; 3]], 4).is_err());
         assert!(tree.knn_batch(&[[0.0; 3]], 0).is_err());
         assert!(tree.within_batch(&[[0.0; 3]], f32::NAN).is_err());
+        assert!(tree.knn_batch(&[[f32::NAN, 0.0, 0.0]], 1).is_err());
+        assert!(tree.nearest_batch(&[[0.0, f32::INFINITY, 0.0]]).is_err());
+        assert!(tree.nearest([f32::NAN; 3]).1.is_nan());
+        let mut out = Vec::new();
+        tree.knn_into([f32::NAN; 3], 2, &mut out);
+        assert!(out.is_empty());
     }
 
     proptest! {

@@ -1,9 +1,8 @@
 //! Mesh voxelisation (surface and solid) and voxel IoU.
 //!
 //! A [`GridSpec`] is a box split into `dims[0] x dims[1] x dims[2]` voxels;
-//! voxel `(i, j, k)` covers `origin + [i, i+1)·size_x × [j, j+1)·size_y ×
-//! [k, k+1)·size_z`. Occupancy is stored C-order with `k` fastest, so it is
-//! the flat view of a numpy array of shape `(nx, ny, nz)` indexed `[i, j, k]`.
+//! the voxel extents and the occupancy layout (C-order, `k` fastest) are
+//! those of CONVENTIONS.md, "Voxel grids".
 //!
 //! - **Surface** voxels are those whose closed box a triangle overlaps, by the
 //!   exact separating-axis test of Akenine-Möller (13 axes), in `f64`.

@@ -136,7 +136,7 @@ fn voxels_of_the_chair_agree_with_binvox() {
     let iou_surface = occupancy_iou(&surface.occupied, &reference).unwrap();
     let iou_solid = occupancy_iou(&solid.occupied, &reference).unwrap();
     eprintln!("binvox IoU: surface {iou_surface:.3}, solid {iou_solid:.3}");
-    assert!(iou_surface.max(iou_solid) > 0.75, "surface {iou_surface}, solid {iou_solid}");
+    assert!(iou_surface > 0.9, "surface {iou_surface}, solid {iou_solid}");
     assert!(solid.count() >= surface.count());
 }
 

@@ -6,6 +6,7 @@
 pub mod corners;
 pub mod error;
 pub mod fit;
+pub mod formats;
 pub mod maps;
 pub mod metrics;
 pub mod polygon;

@@ -290,16 +290,20 @@ mod tests {
 
     #[test]
     fn a_painted_great_circle_is_found() {
-        // Paint the great circle of normal n (a tilted "horizon") dark on light.
+        // Paint the great circle of normal n (a tilted "horizon") dark on
+        // light, anti-aliased by 4x4 supersampling.
         let (w, h) = (512, 256);
         let n = Vector3::new(0.3, -0.2, 1.0).normalize();
-        let mut data = vec![200u8; w * h];
+        let mut data = vec![0u8; w * h];
         for j in 0..h {
             for i in 0..w {
-                let r = Vector3::from(parse3d_core::equirect::ray_from_px(i as f64, j as f64, w, h));
-                if r.dot(&n) > 0.0 {
-                    data[j * w + i] = 40;
+                let mut dark = 0;
+                for k in 0..16 {
+                    let (sx, sy) = (i as f64 + (k % 4) as f64 / 4.0 - 0.375, j as f64 + (k / 4) as f64 / 4.0 - 0.375);
+                    let r = Vector3::from(parse3d_core::equirect::ray_from_px(sx, sy, w, h));
+                    dark += usize::from(r.dot(&n) > 0.0);
                 }
+                data[j * w + i] = (200 - 160 * dark / 16) as u8;
             }
         }
         let img = Image::from_vec(w, h, 1, data).unwrap();

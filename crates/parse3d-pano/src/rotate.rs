@@ -211,6 +211,27 @@ pub(crate) mod tests {
         assert_eq!((out.width(), out.height(), out.channels()), (8, 4, 5));
     }
 
+    #[test]
+    fn real_panorama_round_trip() {
+        let Some(path) = parse3d_core::testdata::shared_data("layout/panocontext/img/pano_asmasuxybohhcj.png") else {
+            return;
+        };
+        let img = parse3d_core::image::load_rgb8(&path).unwrap().to_f32();
+        let r = rot(0.35, -0.2, 2.1);
+        let turned = rotate(&img, &r).unwrap();
+        let back = rotate(&turned, &r.inverse()).unwrap();
+        let margin = img.height() / 16;
+        let round_trip = mean_abs_diff(&img, &back, margin);
+        let moved = mean_abs_diff(&img, &turned, margin);
+        // Two bilinear resamplings blur a little; the rotation itself changes a lot.
+        assert!(round_trip < 0.02, "round-trip mean abs error {round_trip}");
+        assert!(moved > 5.0 * round_trip, "rotated differs by {moved}, round trip by {round_trip}");
+        // u8 gives the same result up to rounding.
+        let img8 = parse3d_core::image::load_rgb8(&path).unwrap();
+        let back8 = rotate(&rotate(&img8, &r).unwrap(), &r.inverse()).unwrap().to_f32();
+        assert!(mean_abs_diff(&back, &back8, margin) < 2.0 / 255.0);
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(12))]
 

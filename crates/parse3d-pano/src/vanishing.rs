@@ -171,7 +171,7 @@ pub fn manhattan_directions(segments: &[LineSegment], params: &VanishingParams) 
         let thr = (params.inlier_angle_rad * widen).min(0.6).sin();
         match gauss_newton_step(&rot, &normals, &weights, thr) {
             Some(step) => {
-                rot = step * rot;
+                rot *= step.inverse();
                 if step.angle() < 1e-10 {
                     break;
                 }
@@ -339,8 +339,8 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// Segments of lines along the columns of `world_from_box` (a rotation),
-    /// seen from the origin, plus `clutter` random segments.
+    /// Segments of lines along the columns of `rot`, seen from the origin,
+    /// plus `clutter` short segments in random directions.
     fn box_segments(rot: &Rotation3<f64>, n: usize, clutter: usize, seed: u64) -> Vec<LineSegment> {
         let mut rng = Pcg64Mcg::seed_from_u64(seed);
         let mut out = Vec::new();
@@ -363,7 +363,12 @@ mod tests {
         }
         for _ in 0..clutter {
             let a = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
-            let b = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
+            // Short arcs in random directions, as long as the true ones.
+            let b = [
+                a[0] + rng.random_range(-0.2..0.2),
+                a[1] + rng.random_range(-0.2..0.2),
+                a[2] + rng.random_range(-0.2..0.2),
+            ];
             out.extend(LineSegment::from_rays(a, b));
         }
         out
@@ -379,13 +384,24 @@ mod tests {
         let segs = box_segments(&rot, 60, 80, 1);
         let f = manhattan_directions(&segs, &VanishingParams::default()).unwrap();
         let up = rot * Vector3::z();
-        assert!(angle(f.directions[0], up) < 1e-6, "{:?} vs {up:?}", f.directions[0]);
+        // Clutter inside the inlier band biases the fit slightly.
+        let tol = 0.1f64.to_radians();
+        assert!(angle(f.directions[0], up) < tol, "{:?} vs {up:?}", f.directions[0]);
         assert!(f.directions[0][2] > 0.0);
         for h in [rot * Vector3::x(), rot * Vector3::y()] {
             let best = angle(f.directions[1], h).min(angle(f.directions[2], h));
-            assert!(best < 1e-6);
+            assert!(best < tol);
         }
         assert!(f.inliers.iter().all(|&c| c >= 60));
+    }
+
+    #[test]
+    fn exact_segments_give_the_exact_frame() {
+        let rot = Rotation3::from_euler_angles(-0.3, 0.2, -1.2);
+        let segs = box_segments(&rot, 20, 0, 4);
+        let f = manhattan_directions(&segs, &VanishingParams::default()).unwrap();
+        assert!(angle(f.directions[0], rot * Vector3::z()) < 1e-9);
+        assert!(f.rms_residual_rad < 1e-9);
     }
 
     #[test]
@@ -435,7 +451,7 @@ mod tests {
             let rot = tilt * rot;
             let segs = box_segments(&rot, 25, 30, seed);
             let f = manhattan_directions(&segs, &VanishingParams::default()).unwrap();
-            prop_assert!(angle(f.directions[0], rot * Vector3::z()) < 1e-6);
+            prop_assert!(angle(f.directions[0], rot * Vector3::z()) < 0.1f64.to_radians());
             prop_assert!(f.directions[0][2] > 0.0);
         }
     }

@@ -21,3 +21,11 @@ pub fn pano_err(e: parse3d_pano::PanoError) -> PyErr {
         _ => PyValueError::new_err(e.to_string()),
     }
 }
+
+/// Maps a point-cloud error to `OSError` (files) or `ValueError` (everything else).
+pub fn cloud_err(e: parse3d_cloud::CloudError) -> PyErr {
+    match e {
+        parse3d_cloud::CloudError::Core(c) => core_err(c),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}

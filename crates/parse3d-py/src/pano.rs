@@ -3,7 +3,7 @@
 //! arrays of `uint8` or `float32`).
 
 use numpy::ndarray::{Array, ArrayView2, IxDyn};
-use numpy::{PyArray, PyArray2, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyList;

@@ -1,1 +1,13 @@
-//! placeholder
+//! Scenes from meshes and sensors: depth rendering of triangle meshes into
+//! pinhole and equirectangular cameras ([`render`]), and RGB-D decoding and
+//! back-projection ([`rgbd`]).
+//!
+//! Frames and units are those of `CONVENTIONS.md` ("Pinhole camera",
+//! "Panorama (equirectangular) frame", "Meshes").
+
+pub mod error;
+pub mod render;
+pub mod rgbd;
+
+pub use error::SceneError;
+pub use render::{Camera, DepthMaps, EquirectView, NO_HIT, PinholeView, RenderOptions, render, render_depth};

@@ -132,12 +132,17 @@ mod tests {
         write_obj(&m, &p).unwrap();
         let (back, report) = read_obj(&p).unwrap();
         assert_eq!(report, LoadReport::default());
-        assert_eq!(back.positions, m.positions);
-        assert_eq!(back.triangles, m.triangles);
-        assert_eq!(back.uvs, m.uvs);
-        let (a, b) = (back.normals.unwrap(), m.normals.unwrap());
-        for (x, y) in a.iter().zip(&b) {
-            assert!((0..3).all(|k| (x[k] - y[k]).abs() < 1e-6));
+        // tobj renumbers vertices by first use; compare corner by corner.
+        assert_eq!(back.triangles.len(), m.triangles.len());
+        let (bn, mn) = (back.normals.as_ref().unwrap(), m.normals.as_ref().unwrap());
+        let (bu, mu) = (back.uvs.as_ref().unwrap(), m.uvs.as_ref().unwrap());
+        for (tb, tm) in back.triangles.iter().zip(&m.triangles) {
+            for (&i, &j) in tb.iter().zip(tm) {
+                let (i, j) = (i as usize, j as usize);
+                assert_eq!(back.positions[i], m.positions[j]);
+                assert_eq!(bu[i], mu[j]);
+                assert!((0..3).all(|k| (bn[i][k] - mn[j][k]).abs() < 1e-6));
+            }
         }
     }
 

@@ -16,7 +16,6 @@
 //! assert_eq!(back.triangles, tri.triangles);
 //! ```
 
-use std::io::Write;
 use std::path::Path;
 
 use super::{LoadReport, TriMesh, check_writable, finish_loaded, read_bytes};

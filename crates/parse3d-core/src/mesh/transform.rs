@@ -26,7 +26,7 @@ pub fn check_affine(m: &Matrix4<f64>, what: &str) -> Result<(), CoreError> {
         return Err(CoreError::NonFinite { what: what.to_string(), index: i });
     }
     let last = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
-    if last != [0.0, 0.0, 0.0, 1.0] {
+    if (last[0].abs() + last[1].abs() + last[2].abs() + (last[3] - 1.0).abs()) > 1e-9 {
         return Err(CoreError::invalid(what, format!("the last row must be [0, 0, 0, 1], got {last:?}")));
     }
     let det = m.fixed_view::<3, 3>(0, 0).determinant();

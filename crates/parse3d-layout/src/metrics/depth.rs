@@ -69,14 +69,14 @@ mod tests {
 
     #[test]
     fn scaled_room_has_known_errors() {
-        // A room 1.2x larger horizontally with the ceiling scaled alike: every wall
-        // and ceiling pixel is 1.2x deeper, floor pixels beyond the old boundary too.
+        // A room 1.5x wider: wall pixels are 1.5x deeper (ratio above 1.25),
+        // floor and ceiling pixels near the camera are unchanged.
         let (w, h) = (256, 128);
         let a = Layout::new(vec![[-2.0, -2.0], [-2.0, 2.0], [2.0, 2.0], [2.0, -2.0]], 1.6, 1.0).unwrap();
-        let b = Layout::new(vec![[-2.4, -2.4], [-2.4, 2.4], [2.4, 2.4], [2.4, -2.4]], 1.6, 1.0).unwrap();
+        let b = Layout::new(vec![[-3.0, -3.0], [-3.0, 3.0], [3.0, 3.0], [3.0, -3.0]], 1.6, 1.0).unwrap();
         let e = depth_errors(&b.to_corners(w, h).unwrap(), &a.to_corners(w, h).unwrap(), w, h).unwrap();
         assert!(e.rmse_m > 0.05 && e.rmse_m < 1.0, "{}", e.rmse_m);
-        assert!(e.delta1 > 0.5 && e.delta1 < 1.0, "{}", e.delta1);
+        assert!(e.delta1 > 0.2 && e.delta1 < 0.95, "{}", e.delta1);
         // Symmetric in its arguments.
         let f = depth_errors(&a.to_corners(w, h).unwrap(), &b.to_corners(w, h).unwrap(), w, h).unwrap();
         assert!((e.rmse_m - f.rmse_m).abs() < 1e-12 && e.delta1 == f.delta1);

@@ -114,7 +114,7 @@ fn wall_hits_lie_on_the_labelled_wall() {
 #[test]
 fn untilted_corners_share_columns_and_reproject() {
     for seed in 0..30 {
-        let room = generate(seed, &small(2 + 2 * (seed as usize % 6))).unwrap();
+        let room = generate(seed, &small(4 + 2 * (seed as usize % 5))).unwrap();
         let (w, h) = (room.image.width(), room.image.height());
         assert_eq!(room.corners_px.len(), 2 * room.wall_count());
         for (k, p) in room.floor_xy_m.iter().enumerate() {

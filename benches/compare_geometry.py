@@ -1,0 +1,235 @@
+"""Peer comparison of parse3d's geometry (point clouds, metrics, voxels) against
+Open3D, SciPy and point-cloud-utils on identical inputs, in one run.
+
+Usage (from the repository root, with the parse3d wheel importable):
+
+    python benches/compare_geometry.py [--quick]
+
+Missing peers are installed from PyPI with pip. Open3D needs the system
+library libusb-1.0 on Debian 12 (`apt-get install -y libusb-1.0-0`); the script
+tries that when running as root and otherwise says what to run.
+
+Every case prints the peer's median time, parse3d's median time, the ratio
+peer / parse3d (above 1 means parse3d is faster) and an accuracy comparison.
+Other engineers add their cases (rendering, Poisson sampling) to CASES.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ctypes.util
+import importlib
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+SHARED = Path(os.environ.get("PARSE3D_SHARED_DATA", REPO.parent / "shared" / "data"))
+
+PEERS = {"open3d": "open3d", "scipy": "scipy", "trimesh": "trimesh", "point_cloud_utils": "point-cloud-utils"}
+
+
+def ensure_peers() -> None:
+    """Installs missing peers from PyPI; makes sure Open3D's libusb is present."""
+    missing = [pkg for mod, pkg in PEERS.items() if importlib.util.find_spec(mod) is None]
+    if missing:
+        print(f"installing from PyPI: {' '.join(missing)}", flush=True)
+        subprocess.check_call([sys.executable, "-m", "pip", "install", "-q", *missing])
+    if ctypes.util.find_library("usb-1.0") is None:
+        if hasattr(os, "geteuid") and os.geteuid() == 0:
+            print("installing libusb-1.0-0 (needed by open3d) with apt-get", flush=True)
+            subprocess.call(["apt-get", "install", "-y", "-q", "libusb-1.0-0"], stdout=subprocess.DEVNULL)
+        else:
+            sys.exit("open3d needs libusb-1.0: run `sudo apt-get install -y libusb-1.0-0` and retry")
+
+
+def median_time(fn, repeat: int) -> tuple[float, object]:
+    """Median wall time of `repeat` calls after one warm-up call, and the last result."""
+    result = fn()
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times), result
+
+
+def report(name: str, peer: str, t_peer: float, t_ours: float, accuracy: str) -> None:
+    print(f"{name:<32} {peer:<18} {t_peer * 1e3:>10.2f} ms {t_ours * 1e3:>10.2f} ms {t_peer / t_ours:>8.2f}x  {accuracy}")
+
+
+def wavy_sphere(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points on a bumpy closed surface and their exact normals."""
+    rng = np.random.default_rng(seed)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    # r(d) = 1 + 0.1 sin(3x) cos(4z); normal = grad(|p| - r(p/|p|)) evaluated numerically.
+    def f(p):
+        u = p / np.linalg.norm(p, axis=1, keepdims=True)
+        return np.linalg.norm(p, axis=1) - (1 + 0.1 * np.sin(3 * u[:, 0]) * np.cos(4 * u[:, 2]))
+    r = 1 + 0.1 * np.sin(3 * d[:, 0]) * np.cos(4 * d[:, 2])
+    p = d * r[:, None]
+    h = 1e-5
+    g = np.stack([(f(p + h * e) - f(p - h * e)) / (2 * h) for e in np.eye(3)], axis=1)
+    g /= np.linalg.norm(g, axis=1, keepdims=True)
+    return p.astype(np.float32), g
+
+
+def angle_deg(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    cos = np.abs((a * b).sum(axis=1)) / (np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1))
+    return np.degrees(np.arccos(np.clip(cos, 0.0, 1.0)))
+
+
+def case_normals(p3d, repeat):
+    import open3d as o3d
+
+    pts, truth = wavy_sphere(100_000, 1)
+    pcd = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(pts.astype(np.float64)))
+
+    def peer():
+        pcd.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(knn=6))
+        return np.asarray(pcd.normals)
+
+    t_peer, n_peer = median_time(peer, repeat)
+    t_ours, (n_ours, _) = median_time(lambda: p3d.geometry.estimate_normals(pts, k=6), repeat)
+    acc = f"median angle error: open3d {np.median(angle_deg(n_peer, truth)):.3f} deg, parse3d {np.median(angle_deg(n_ours, truth)):.3f} deg"
+    report("normals kNN-6, 100k", "open3d", t_peer, t_ours, acc)
+
+
+def rigid_pair(n: int, seed: int):
+    dst, _ = wavy_sphere(n, seed)
+    src_base, _ = wavy_sphere(n, seed + 1)
+    c, s = np.cos(0.05), np.sin(0.05)
+    rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    t = np.array([0.02, -0.01, 0.01])
+    src = ((src_base - t) @ rot).astype(np.float32)  # dst = R src + t
+    gt = np.eye(4)
+    gt[:3, :3], gt[:3, 3] = rot, t
+    return src, dst, gt
+
+
+def case_icp(p3d, repeat):
+    import open3d as o3d
+
+    src, dst, gt = rigid_pair(10_000, 2)
+    reg = o3d.pipelines.registration
+    s = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(src.astype(np.float64)))
+    d = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(dst.astype(np.float64)))
+    d.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(knn=6))
+    max_d, iters = 0.1, 30
+    criteria = reg.ICPConvergenceCriteria(relative_fitness=1e-6, relative_rmse=1e-6, max_iteration=iters)
+    for mode, est in (
+        ("point_to_point", reg.TransformationEstimationPointToPoint()),
+        ("point_to_plane", reg.TransformationEstimationPointToPlane()),
+    ):
+        t_peer, r_peer = median_time(lambda: reg.registration_icp(s, d, max_d, np.eye(4), est, criteria), repeat)
+        t_ours, (t_mat, rmse) = median_time(
+            lambda: p3d.geometry.icp(src, dst, mode=mode, max_distance=max_d, max_iterations=iters), repeat
+        )
+        err_peer = np.abs(np.asarray(r_peer.transformation) - gt).max()
+        err_ours = np.abs(t_mat - gt).max()
+        acc = (f"final rmse: open3d {r_peer.inlier_rmse:.5f}, parse3d {rmse:.5f}; "
+               f"max |T - T_true|: open3d {err_peer:.2e}, parse3d {err_ours:.2e}")
+        note = " (parse3d time includes target normals)" if mode == "point_to_plane" else ""
+        report(f"ICP {mode}, 10k", "open3d", t_peer, t_ours, acc + note)
+
+
+def case_chamfer(p3d, repeat):
+    import open3d as o3d
+
+    a, _ = wavy_sphere(100_000, 3)
+    b, _ = wavy_sphere(100_000, 4)
+    pa = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(a.astype(np.float64)))
+    pb = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(b.astype(np.float64)))
+
+    def peer():
+        return np.asarray(pa.compute_point_cloud_distance(pb)).mean() + np.asarray(pb.compute_point_cloud_distance(pa)).mean()
+
+    t_peer, c_peer = median_time(peer, repeat)
+    t_ours, c_ours = median_time(lambda: p3d.geometry.chamfer(a, b), repeat)
+    report("Chamfer-L2, 100k per side", "open3d", t_peer, t_ours, f"relative difference {abs(c_ours - c_peer) / c_peer:.2e}")
+
+
+def case_emd(p3d, repeat):
+    from scipy.optimize import linear_sum_assignment
+    from scipy.spatial.distance import cdist
+
+    for n in (1024, 2466):
+        a, _ = wavy_sphere(n, 5)
+        b, _ = wavy_sphere(n, 6)
+        b = (b * np.float32(1.2) + np.float32(0.1)).astype(np.float32)
+
+        def peer():
+            c = cdist(a.astype(np.float64), b.astype(np.float64))
+            r, col = linear_sum_assignment(c)
+            return c[r, col].mean()
+
+        reps = max(1, repeat // 2)
+        t_peer, e_peer = median_time(peer, reps)
+        t_exact, e_exact = median_time(lambda: p3d.geometry.emd(a, b), reps)
+        t_approx, e_approx = median_time(lambda: p3d.geometry.emd(a, b, exact=False), reps)
+        report(f"EMD exact, {n}", "scipy", t_peer, t_exact, f"relative error {abs(e_exact - e_peer) / e_peer:.2e}")
+        report(f"EMD approx (1% bound), {n}", "scipy", t_peer, t_approx, f"relative error {(e_approx - e_peer) / e_peer:.2e}")
+
+
+def load_bunny():
+    import trimesh
+
+    path = SHARED / "meshes" / "stanford_bunny_trimesh.ply"
+    if path.exists():
+        m = trimesh.load(path, process=False)
+        return "bunny", np.asarray(m.vertices, dtype=np.float64), np.asarray(m.faces, dtype=np.int64)
+    m = trimesh.creation.icosphere(subdivisions=6)
+    return "icosphere", np.asarray(m.vertices), np.asarray(m.faces, dtype=np.int64)
+
+
+def case_voxels(p3d, repeat):
+    import point_cloud_utils as pcu
+
+    name, v, f = load_bunny()
+    n = 128
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    side = (hi - lo).max() * (1 + 2e-6)
+    origin = (lo + hi) / 2 - side / 2
+    size = side / n
+    vf = v.astype(np.float64)
+    t_peer, ijk = median_time(lambda: pcu.voxelize_triangle_mesh(vf, f.astype(np.int32), size, origin), repeat)
+    t_ours, ours = median_time(lambda: p3d.geometry.voxelize(v, f, n, solid=False), repeat)
+    theirs = np.zeros((n, n, n), dtype=bool)
+    ijk = np.asarray(ijk)
+    keep = ((ijk >= 0) & (ijk < n)).all(axis=1)
+    theirs[tuple(ijk[keep].T)] = True
+    iou = p3d.geometry.voxel_iou(ours, theirs)
+    report(f"surface voxels 128^3 ({name})", "point-cloud-utils", t_peer, t_ours,
+           f"IoU of the two voxel sets {iou:.4f} ({ours.sum()} vs {theirs.sum()} voxels)")
+
+
+# Each case is `fn(p3d, repeat)` and prints its own rows with `report`.
+CASES = [case_normals, case_icp, case_chamfer, case_emd, case_voxels]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repetitions")
+    args = ap.parse_args()
+    ensure_peers()
+    import open3d as o3d
+
+    import parse3d as p3d
+
+    repeat = 3 if args.quick else 7
+    cpu = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.processor())
+    print(f"machine: {cpu}, {os.cpu_count()} cores; open3d {o3d.__version__}, parse3d {p3d.__version__}")
+    print(f"{'case':<32} {'peer':<18} {'peer':>13} {'parse3d':>13} {'ratio':>9}  accuracy")
+    for case in CASES:
+        case(p3d, repeat)
+
+
+if __name__ == "__main__":
+    main()

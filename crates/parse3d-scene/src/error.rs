@@ -1,0 +1,78 @@
+//! The error type of `parse3d-scene`.
+
+use std::path::PathBuf;
+
+use parse3d_core::CoreError;
+
+/// Everything that can go wrong in `parse3d-scene`.
+///
+/// Each variant names the input at fault and what was expected of it.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// A core operation failed (file I/O, image or mesh validation). The inner
+    /// error names the input; fix it as that error's documentation says.
+    #[error(transparent)]
+    Core(#[from] CoreError),
+    /// A camera description is invalid (size, intrinsics, pose, near/far).
+    /// Pass positive focal lengths, a non-zero size, a rigid
+    /// `world_from_camera` and `0 < near_m < far_m`.
+    #[error("camera {what}: {detail}")]
+    Camera {
+        /// The camera field at fault.
+        what: String,
+        /// The accepted values and what was passed.
+        detail: String,
+    },
+    /// A camera JSON file could not be parsed. It must be an object with
+    /// `fx, fy, cx, cy, width, height` and optionally a row-major 4x4
+    /// `world_from_camera` (see `CONVENTIONS.md`, "Pinhole camera").
+    #[error("{path}: not a valid camera JSON: {detail}")]
+    CameraJson {
+        /// The file involved.
+        path: PathBuf,
+        /// What was wrong.
+        detail: String,
+    },
+    /// A depth or colour image does not fit the camera or its partner image.
+    /// Give images of the camera's size (colour and depth of the same size).
+    #[error("{what}: expected {expected}, found {found}")]
+    ImageSize {
+        /// The image at fault.
+        what: String,
+        /// The expected size.
+        expected: String,
+        /// The size that was passed.
+        found: String,
+    },
+    /// A depth file is not in the encoding it was declared to have. Check the
+    /// `--encoding` (NYU raw disparity is a PGM, the others 16-bit PNGs).
+    #[error("{path}: not a valid {encoding} depth file: {detail}")]
+    DepthFile {
+        /// The file involved.
+        path: PathBuf,
+        /// The declared encoding.
+        encoding: String,
+        /// What was wrong.
+        detail: String,
+    },
+    /// A parameter is out of its valid range (e.g. an unknown encoding name).
+    #[error("{what}: {detail}")]
+    InvalidParameter {
+        /// The parameter at fault.
+        what: String,
+        /// The accepted range and what was passed.
+        detail: String,
+    },
+}
+
+impl SceneError {
+    /// A [`SceneError::Camera`].
+    pub fn camera(what: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self::Camera { what: what.into(), detail: detail.into() }
+    }
+
+    /// A [`SceneError::InvalidParameter`].
+    pub fn invalid(what: impl Into<String>, detail: impl Into<String>) -> Self {
+        Self::InvalidParameter { what: what.into(), detail: detail.into() }
+    }
+}

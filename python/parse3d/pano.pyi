@@ -1,0 +1,51 @@
+"""Type stubs of parse3d.pano."""
+
+from typing import Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+_Image = Union[npt.NDArray[np.uint8], npt.NDArray[np.float32]]
+
+def e2p(
+    img: _Image,
+    fov_deg: float,
+    yaw_deg: float,
+    pitch_deg: float,
+    out_hw: Tuple[int, int],
+    roll_deg: float = 0.0,
+) -> _Image:
+    """Perspective view (horizontal ``fov_deg``; yaw/pitch/roll as py360convert's
+    u_deg/v_deg/in_rot_deg) of a 2:1 panorama; same dtype as ``img``."""
+
+def p2e(
+    img: _Image,
+    fov_deg: float,
+    yaw_deg: float,
+    pitch_deg: float,
+    out_hw: Tuple[int, int],
+    roll_deg: float = 0.0,
+) -> Tuple[_Image, npt.NDArray[np.uint8]]:
+    """Pastes a perspective view into an ``out_hw`` panorama; returns
+    ``(pano, mask)`` with ``mask`` 255 where the view covers the panorama."""
+
+def rotate(img: _Image, rotation: npt.NDArray[np.float64]) -> _Image:
+    """Rotates a panorama by a 3x3 rotation ``aligned_from_input``."""
+
+def e2c(img: _Image, face_w: int) -> list[_Image]:
+    """Six ``face_w x face_w`` cube faces in the order F, R, B, L, U, D."""
+
+def c2e(faces: Sequence[_Image], out_hw: Tuple[int, int]) -> _Image:
+    """A panorama of ``out_hw`` from six cube faces (F, R, B, L, U, D)."""
+
+def px_to_ray(px: npt.NDArray[np.float64], w: int, h: int) -> npt.NDArray[np.float64]:
+    """Unit rays (N x 3) of continuous pixels (N x 2; integers are centres)."""
+
+def ray_to_px(rays: npt.NDArray[np.float64], w: int, h: int) -> npt.NDArray[np.float64]:
+    """Continuous pixels (N x 2) of rays (N x 3)."""
+
+def px_to_lonlat(px: npt.NDArray[np.float64], w: int, h: int) -> npt.NDArray[np.float64]:
+    """Longitude and latitude in radians (N x 2) of continuous pixels (N x 2)."""
+
+def lonlat_to_px(lonlat: npt.NDArray[np.float64], w: int, h: int) -> npt.NDArray[np.float64]:
+    """Continuous pixels (N x 2) of longitudes and latitudes in radians (N x 2)."""

@@ -102,7 +102,7 @@ def layout_2d(metadata: Optional[Dict[str, str]] = None, height: int = 512, widt
 
 
 def layout_perspective(metadata: Optional[Dict[str, str]] = None) -> onnx.ModelProto:
-    """A layout-perspective model with symbolic H and W: edges, 8 keypoint maps and 11 room-type scores."""
+    """A layout-perspective model with symbolic H and W: edges, 8 keypoint maps, 11 room-type probabilities."""
     x = helper.make_tensor_value_info("image", TensorProto.FLOAT, [1, 3, "H", "W"])
     edges = helper.make_tensor_value_info("edges", TensorProto.FLOAT, [1, 3, "H", "W"])
     keypoints = helper.make_tensor_value_info("keypoints", TensorProto.FLOAT, [1, 8, "H", "W"])
@@ -119,7 +119,8 @@ def layout_perspective(metadata: Optional[Dict[str, str]] = None) -> onnx.ModelP
         helper.make_node("Sigmoid", ["feat"], ["prob"]),
         helper.make_node("Split", ["prob", "split"], ["edges", "keypoints"], axis=1),
         helper.make_node("ReduceMean", ["feat", "axes_hw"], ["pooled"], keepdims=0),
-        helper.make_node("MatMul", ["pooled", "fc"], ["room_type"]),
+        helper.make_node("MatMul", ["pooled", "fc"], ["room_scores"]),
+        helper.make_node("Softmax", ["room_scores"], ["room_type"], axis=1),
     ]
     return _model(nodes, [x], [edges, keypoints, room], inits, metadata, "layout_perspective_fixture")
 

@@ -75,8 +75,9 @@ mod tests {
 
     #[test]
     fn a_dense_grid_collapses_to_one_point_per_voxel() {
-        let pts: Vec<[f32; 3]> =
-            (0..1000).map(|i| [(i % 10) as f32 * 0.1 + 0.05, ((i / 10) % 10) as f32 * 0.1 + 0.05, (i / 100) as f32 * 0.1 + 0.05]).collect();
+        let pts: Vec<[f32; 3]> = (0..1000)
+            .map(|i| [(i % 10) as f32 * 0.1 + 0.05, ((i / 10) % 10) as f32 * 0.1 + 0.05, (i / 100) as f32 * 0.1 + 0.05])
+            .collect();
         let out = voxel_downsample(&pts, 0.5).unwrap();
         assert_eq!(out.len(), 8);
         assert!(out.iter().all(|p| p.iter().all(|&v| (v - 0.25).abs() < 1e-5 || (v - 0.75).abs() < 1e-5)), "{out:?}");

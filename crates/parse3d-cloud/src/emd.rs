@@ -237,7 +237,8 @@ fn find_path(
             // Collect the columns at the minimum distance into cols[lo..hi].
             hi = lo + 1;
             mind = d[cols[lo]];
-            for k in hi..n {
+            let mut k = hi;
+            while k < n {
                 let j = cols[k];
                 if d[j] <= mind {
                     if d[j] < mind {
@@ -248,6 +249,7 @@ fn find_path(
                     cols[hi] = j;
                     hi += 1;
                 }
+                k += 1;
             }
             for &j in &cols[lo..hi] {
                 if y[j] == NONE {
@@ -336,10 +338,8 @@ fn auction_phase(n: usize, cost: &[f64], prices: &mut [f64], x: &mut [usize], y:
 
 /// The dual (lower) bound `Σ_i min_j (c_ij + p_j) − Σ_j p_j` on the optimal total cost.
 fn dual_bound(n: usize, cost: &[f64], prices: &[f64]) -> f64 {
-    let rows: f64 = cost
-        .par_chunks(n)
-        .map(|r| r.iter().zip(prices).map(|(&c, &p)| c + p).fold(f64::INFINITY, f64::min))
-        .sum();
+    let rows: f64 =
+        cost.par_chunks(n).map(|r| r.iter().zip(prices).map(|(&c, &p)| c + p).fold(f64::INFINITY, f64::min)).sum();
     rows - prices.iter().sum::<f64>()
 }
 
@@ -367,7 +367,11 @@ pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApp
         let dual = dual_bound(n, &cost, &prices).min(primal);
         if primal - dual <= rel_tol * dual.max(0.0) || eps <= eps_floor {
             let assignment = x.iter().map(|&j| j as u32).collect();
-            return Ok(EmdApprox { mean_distance: primal / n as f64, lower_bound: dual.max(0.0) / n as f64, assignment });
+            return Ok(EmdApprox {
+                mean_distance: primal / n as f64,
+                lower_bound: dual.max(0.0) / n as f64,
+                assignment,
+            });
         }
         // ε-complementary slackness bounds the gap by nε: aim for half the
         // target, but shrink ε by at most 6x per phase so each phase stays

@@ -67,7 +67,7 @@ pub enum CloudError {
         /// The minimum the mode needs.
         needed: usize,
         /// The last pose with enough correspondences (the initial pose if none had).
-        dst_from_src: Pose,
+        dst_from_src: Box<Pose>,
     },
     /// The geometry admits no meaningful result (all points collinear for a
     /// plane, a mesh without area, a singular ICP system, ...). Check the

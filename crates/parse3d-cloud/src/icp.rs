@@ -127,7 +127,15 @@ struct Accum {
 
 impl Accum {
     fn zero() -> Self {
-        Self { count: 0, sq_err: 0.0, sum_src: [0.0; 3], sum_dst: [0.0; 3], cross: [[0.0; 3]; 3], ata: [0.0; 21], atb: [0.0; 6] }
+        Self {
+            count: 0,
+            sq_err: 0.0,
+            sum_src: [0.0; 3],
+            sum_dst: [0.0; 3],
+            cross: [[0.0; 3]; 3],
+            ata: [0.0; 21],
+            atb: [0.0; 6],
+        }
     }
 
     fn merge(mut self, o: Self) -> Self {
@@ -244,7 +252,9 @@ impl<'a> IcpTarget<'a> {
         if params.max_iterations == 0 {
             return Err(CloudError::invalid("icp max iterations", "expected at least 1, found 0"));
         }
-        for (what, v) in [("icp relative fitness", params.relative_fitness), ("icp relative rmse", params.relative_rmse)] {
+        for (what, v) in
+            [("icp relative fitness", params.relative_fitness), ("icp relative rmse", params.relative_rmse)]
+        {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(CloudError::invalid(what, format!("expected a finite value >= 0, found {v}")));
             }
@@ -269,7 +279,12 @@ impl<'a> IcpTarget<'a> {
         let mut iterations = 0;
         while iterations < params.max_iterations {
             if acc.count < needed {
-                return Err(CloudError::TooFewCorrespondences { iteration: iterations, found: acc.count, needed, dst_from_src: pose });
+                return Err(CloudError::TooFewCorrespondences {
+                    iteration: iterations,
+                    found: acc.count,
+                    needed,
+                    dst_from_src: Box::new(pose),
+                });
             }
             let fitness = acc.count as f64 / n_src;
             let rmse = (acc.sq_err / acc.count as f64).sqrt();
@@ -295,7 +310,12 @@ impl<'a> IcpTarget<'a> {
             acc = self.accumulate(src, &pose, max_d2, mode);
         }
         if acc.count < needed {
-            return Err(CloudError::TooFewCorrespondences { iteration: iterations, found: acc.count, needed, dst_from_src: pose });
+            return Err(CloudError::TooFewCorrespondences {
+                iteration: iterations,
+                found: acc.count,
+                needed,
+                dst_from_src: Box::new(pose),
+            });
         }
         Ok(IcpResult {
             dst_from_src: pose,
@@ -346,7 +366,7 @@ fn solve_update(acc: &Accum, mode: IcpMode) -> Option<Pose> {
             // Reject near-singular systems: relative pivot size via the eigenvalues' spread.
             let eig = ata.symmetric_eigenvalues();
             let (lo, hi) = (eig.min(), eig.max());
-            if !(hi > 0.0) || lo <= hi * 1e-12 {
+            if hi.is_nan() || hi <= 0.0 || lo <= hi * 1e-12 {
                 return None;
             }
             let x = ata.cholesky()?.solve(&atb);
@@ -400,7 +420,8 @@ mod tests {
         let src_from_dst = invert(&dst_from_src);
         let src: Vec<[f32; 3]> = box_surface(6000, 2).iter().map(|p| transform_point(&src_from_dst, p)).collect();
         for mode in [IcpMode::PointToPoint, IcpMode::PointToPlane] {
-            let params = IcpParams { mode, max_correspondence_distance: 0.2, max_iterations: 100, ..Default::default() };
+            let params =
+                IcpParams { mode, max_correspondence_distance: 0.2, max_iterations: 100, ..Default::default() };
             let fit = icp(&src, &dst, &params).unwrap();
             assert!(pose_error(&fit.dst_from_src, &dst_from_src) < 5e-3, "{mode:?}: {:?}", fit.dst_from_src);
             assert!(fit.fitness > 0.99, "{mode:?}: {}", fit.fitness);
@@ -432,7 +453,7 @@ mod tests {
         let err = icp(&src, &dst, &IcpParams { initial, ..Default::default() }).unwrap_err();
         match err {
             CloudError::TooFewCorrespondences { iteration: 0, found: 0, needed: 3, dst_from_src } => {
-                assert_eq!(dst_from_src, initial)
+                assert_eq!(*dst_from_src, initial)
             }
             other => panic!("{other}"),
         }

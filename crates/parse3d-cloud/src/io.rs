@@ -53,9 +53,9 @@ fn read_xyz(path: &Path) -> Result<Vec<[f32; 3]>, CloudError> {
             let tok = it.next().ok_or_else(|| {
                 CoreError::format(path, "XYZ", format!("line {}: expected three numbers, found '{line}'", ln + 1))
             })?;
-            *v = tok.parse().map_err(|_| {
-                CoreError::format(path, "XYZ", format!("line {}: '{tok}' is not a number", ln + 1))
-            })?;
+            *v = tok
+                .parse()
+                .map_err(|_| CoreError::format(path, "XYZ", format!("line {}: '{tok}' is not a number", ln + 1)))?;
         }
         out.push(p);
     }

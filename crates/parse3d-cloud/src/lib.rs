@@ -18,9 +18,9 @@ pub mod normals;
 pub mod outliers;
 pub mod ransac;
 pub mod surface_distance;
-pub mod voxel;
 #[cfg(test)]
 mod testutil;
+pub mod voxel;
 
 pub use error::{CloudError, Pose};
 pub use kdtree::{KdTree, Neighbours};

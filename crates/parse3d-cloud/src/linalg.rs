@@ -55,7 +55,7 @@ impl Moments {
 /// back to an iterative solver when the smallest eigenvalue is repeated.
 pub(crate) fn smallest_eigenvector(a: &Matrix3<f64>) -> (Vector3<f64>, f64) {
     let scale = a.abs().max();
-    if !(scale > 0.0) || !scale.is_finite() {
+    if !scale.is_finite() || scale <= 0.0 {
         return (Vector3::z(), 0.0);
     }
     let m = a / scale;

@@ -56,10 +56,10 @@ fn nearest_dist2(tree: &KdTree, queries: &[[f32; 3]]) -> Vec<f32> {
 
 /// `(mean distance, mean squared distance)`, summed in `f64`.
 fn means(d2: &[f32]) -> (f64, f64) {
-    let (s, s2) = d2.par_iter().fold(|| (0f64, 0f64), |(s, s2), &d| (s + (d as f64).sqrt(), s2 + d as f64)).reduce(
-        || (0.0, 0.0),
-        |x, y| (x.0 + y.0, x.1 + y.1),
-    );
+    let (s, s2) = d2
+        .par_iter()
+        .fold(|| (0f64, 0f64), |(s, s2), &d| (s + (d as f64).sqrt(), s2 + d as f64))
+        .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1 + y.1));
     let n = d2.len() as f64;
     (s / n, s2 / n)
 }
@@ -78,7 +78,14 @@ pub fn chamfer(a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<Chamfer, CloudError> {
     let (ab, ba) = both_directions(a, b)?;
     let (a_to_b, a_to_b_squared) = means(&ab);
     let (b_to_a, b_to_a_squared) = means(&ba);
-    Ok(Chamfer { l2: a_to_b + b_to_a, squared: a_to_b_squared + b_to_a_squared, a_to_b, b_to_a, a_to_b_squared, b_to_a_squared })
+    Ok(Chamfer {
+        l2: a_to_b + b_to_a,
+        squared: a_to_b_squared + b_to_a_squared,
+        a_to_b,
+        b_to_a,
+        a_to_b_squared,
+        b_to_a_squared,
+    })
 }
 
 /// The F-score of a prediction `a` against a reference `b` at threshold `tau`.
@@ -105,7 +112,14 @@ pub fn chamfer_and_fscore(a: &[[f32; 3]], b: &[[f32; 3]], tau: f32) -> Result<(C
     let (ab, ba) = both_directions(a, b)?;
     let (a_to_b, a_to_b_squared) = means(&ab);
     let (b_to_a, b_to_a_squared) = means(&ba);
-    let c = Chamfer { l2: a_to_b + b_to_a, squared: a_to_b_squared + b_to_a_squared, a_to_b, b_to_a, a_to_b_squared, b_to_a_squared };
+    let c = Chamfer {
+        l2: a_to_b + b_to_a,
+        squared: a_to_b_squared + b_to_a_squared,
+        a_to_b,
+        b_to_a,
+        a_to_b_squared,
+        b_to_a_squared,
+    };
     Ok((c, fscore_from(&ab, &ba, tau)))
 }
 

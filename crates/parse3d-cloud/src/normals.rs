@@ -152,6 +152,9 @@ mod tests {
         assert!(estimate_normals(&pts, &vp).is_err());
         let mut bad = pts.clone();
         bad[4][1] = f32::NAN;
-        assert!(matches!(estimate_normals(&bad, &NormalParams::default()), Err(CloudError::NonFinite { index: 4, .. })));
+        assert!(matches!(
+            estimate_normals(&bad, &NormalParams::default()),
+            Err(CloudError::NonFinite { index: 4, .. })
+        ));
     }
 }

@@ -57,7 +57,10 @@ pub fn select(points: &[[f32; 3]], indices: &[u32]) -> Result<Vec<[f32; 3]>, Clo
         .iter()
         .map(|&i| {
             points.get(i as usize).copied().ok_or_else(|| {
-                CloudError::invalid("point index", format!("expected < {} (the number of points), found {i}", points.len()))
+                CloudError::invalid(
+                    "point index",
+                    format!("expected < {} (the number of points), found {i}", points.len()),
+                )
             })
         })
         .collect()

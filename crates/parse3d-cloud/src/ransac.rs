@@ -63,7 +63,7 @@ fn plane_through(a: &[f32; 3], b: &[f32; 3], c: &[f32; 3]) -> Option<([f64; 3], 
     let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
     let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
     let scale = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).max(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if !(len > 1e-12 * scale) {
+    if len.is_nan() || len <= 1e-12 * scale {
         return None;
     }
     let n = [n[0] / len, n[1] / len, n[2] / len];
@@ -71,10 +71,7 @@ fn plane_through(a: &[f32; 3], b: &[f32; 3], c: &[f32; 3]) -> Option<([f64; 3], 
 }
 
 fn count_inliers(points: &[[f32; 3]], n: &[f64; 3], d: f64, thr: f64) -> usize {
-    points
-        .iter()
-        .filter(|p| (n[0] * p[0] as f64 + n[1] * p[1] as f64 + n[2] * p[2] as f64 + d).abs() <= thr)
-        .count()
+    points.iter().filter(|p| (n[0] * p[0] as f64 + n[1] * p[1] as f64 + n[2] * p[2] as f64 + d).abs() <= thr).count()
 }
 
 /// Finds the dominant plane of `points` (see the module docs). Needs at least

@@ -54,7 +54,11 @@ pub struct SurfaceDistance {
 
 /// The surface-to-surface distance of two meshes (see the module docs). Both
 /// must be valid with positive area, and not both a single point.
-pub fn surface_distance(a: &TriMesh, b: &TriMesh, params: &SurfaceDistanceParams) -> Result<SurfaceDistance, CloudError> {
+pub fn surface_distance(
+    a: &TriMesh,
+    b: &TriMesh,
+    params: &SurfaceDistanceParams,
+) -> Result<SurfaceDistance, CloudError> {
     if params.samples == 0 {
         return Err(CloudError::invalid("surface distance samples", "expected at least 1, found 0"));
     }
@@ -63,12 +67,17 @@ pub fn surface_distance(a: &TriMesh, b: &TriMesh, params: &SurfaceDistanceParams
     let mut all = a.positions.clone();
     all.extend_from_slice(&b.positions);
     let (_, radius) = min_enclosing_sphere(&all)?;
-    if !(radius > 0.0) {
+    if radius.is_nan() || radius <= 0.0 {
         return Err(CloudError::degenerate("surface distance meshes", "all vertices are at one point"));
     }
     let c = chamfer(&sa.points, &sb.points)?;
     let diameter = 2.0 * radius;
-    Ok(SurfaceDistance { normalised: 0.5 * (c.a_to_b + c.b_to_a) / diameter, a_to_b: c.a_to_b, b_to_a: c.b_to_a, diameter })
+    Ok(SurfaceDistance {
+        normalised: 0.5 * (c.a_to_b + c.b_to_a) / diameter,
+        a_to_b: c.a_to_b,
+        b_to_a: c.b_to_a,
+        diameter,
+    })
 }
 
 type V = [f64; 3];
@@ -115,7 +124,11 @@ fn sphere3(a: &V, b: &V, c: &V) -> Sphere {
     let t1 = cross(&n, &ab);
     let t2 = cross(&ac, &n);
     let (lac, lab) = (dot(&ac, &ac), dot(&ab, &ab));
-    let off = [(lac * t1[0] + lab * t2[0]) / (2.0 * nn), (lac * t1[1] + lab * t2[1]) / (2.0 * nn), (lac * t1[2] + lab * t2[2]) / (2.0 * nn)];
+    let off = [
+        (lac * t1[0] + lab * t2[0]) / (2.0 * nn),
+        (lac * t1[1] + lab * t2[1]) / (2.0 * nn),
+        (lac * t1[2] + lab * t2[2]) / (2.0 * nn),
+    ];
     let centre = [a[0] + off[0], a[1] + off[1], a[2] + off[2]];
     Sphere { c: centre, r: dot(&off, &off).sqrt() }
 }

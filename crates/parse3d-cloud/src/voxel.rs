@@ -53,7 +53,10 @@ impl GridSpec {
             return Err(CloudError::invalid("voxel resolution", "expected at least 1, found 0"));
         }
         if n.checked_pow(3).is_none_or(|v| v > MAX_VOXELS) {
-            return Err(CloudError::invalid("voxel resolution", format!("{n}³ voxels exceed the limit of {MAX_VOXELS}")));
+            return Err(CloudError::invalid(
+                "voxel resolution",
+                format!("{n}³ voxels exceed the limit of {MAX_VOXELS}"),
+            ));
         }
         for a in 0..3 {
             if !(min[a].is_finite() && max[a].is_finite() && max[a] > min[a]) {
@@ -72,11 +75,13 @@ impl GridSpec {
     /// of it so faces on the bounds fall inside).
     pub fn around_mesh(mesh: &TriMesh, n: usize) -> Result<Self, CloudError> {
         mesh.validate()?;
-        let (lo, hi) = mesh
-            .bounds()
-            .ok_or_else(|| CloudError::TooFewPoints { what: "mesh to voxelise".into(), needed: 1, found: 0 })?;
+        let (lo, hi) = mesh.bounds().ok_or_else(|| CloudError::TooFewPoints {
+            what: "mesh to voxelise".into(),
+            needed: 1,
+            found: 0,
+        })?;
         let side = (0..3).map(|a| (hi[a] - lo[a]) as f64).fold(0.0, f64::max);
-        if !(side > 0.0) {
+        if side.is_nan() || side <= 0.0 {
             return Err(CloudError::degenerate("mesh to voxelise", "all vertices are at one point"));
         }
         let side = side * (1.0 + 2e-6);
@@ -153,7 +158,11 @@ fn tri_box_overlap(v: &[[f64; 3]; 3], h: &[f64; 3]) -> bool {
         }
     }
     // The triangle's plane.
-    let n = [e[0][1] * e[1][2] - e[0][2] * e[1][1], e[0][2] * e[1][0] - e[0][0] * e[1][2], e[0][0] * e[1][1] - e[0][1] * e[1][0]];
+    let n = [
+        e[0][1] * e[1][2] - e[0][2] * e[1][1],
+        e[0][2] * e[1][0] - e[0][0] * e[1][2],
+        e[0][0] * e[1][1] - e[0][1] * e[1][0],
+    ];
     let d = n[0] * v[0][0] + n[1] * v[0][1] + n[2] * v[0][2];
     let r = h[0] * n[0].abs() + h[1] * n[1].abs() + h[2] * n[2].abs();
     d.abs() <= r
@@ -162,9 +171,8 @@ fn tri_box_overlap(v: &[[f64; 3]; 3], h: &[f64; 3]) -> bool {
 /// Marks the voxels overlapped by triangle `t` in the bitset `bits`.
 fn rasterise_triangle(mesh: &TriMesh, t: usize, spec: &GridSpec, bits: &[AtomicU64]) {
     let corners = mesh.triangle_corners(t);
-    let g: [[f64; 3]; 3] = std::array::from_fn(|c| {
-        std::array::from_fn(|a| (corners[c][a] as f64 - spec.origin[a]) / spec.voxel_size[a])
-    });
+    let g: [[f64; 3]; 3] =
+        std::array::from_fn(|c| std::array::from_fn(|a| (corners[c][a] as f64 - spec.origin[a]) / spec.voxel_size[a]));
     // Work in voxel units: voxels are unit cubes, the half size is 0.5.
     let range = |a: usize| -> Option<(usize, usize)> {
         let lo = g[0][a].min(g[1][a]).min(g[2][a]);
@@ -225,7 +233,10 @@ pub fn voxelize(mesh: &TriMesh, spec: &GridSpec, solid: bool) -> Result<VoxelGri
     if total == 0 || total > MAX_VOXELS || !spec.voxel_size.iter().all(|s| s.is_finite() && *s > 0.0) {
         return Err(CloudError::invalid(
             "voxel grid",
-            format!("expected 1..={MAX_VOXELS} voxels of finite positive size, found {:?} x {:?}", spec.dims, spec.voxel_size),
+            format!(
+                "expected 1..={MAX_VOXELS} voxels of finite positive size, found {:?} x {:?}",
+                spec.dims, spec.voxel_size
+            ),
         ));
     }
     let bits: Vec<AtomicU64> = (0..total.div_ceil(64)).map(|_| AtomicU64::new(0)).collect();
@@ -325,7 +336,9 @@ pub(crate) mod tests {
 
     /// An axis-aligned box mesh from `lo` to `hi`, outward winding.
     pub(crate) fn box_mesh(lo: [f32; 3], hi: [f32; 3]) -> TriMesh {
-        let p = |x: bool, y: bool, z: bool| [if x { hi[0] } else { lo[0] }, if y { hi[1] } else { lo[1] }, if z { hi[2] } else { lo[2] }];
+        let p = |x: bool, y: bool, z: bool| {
+            [if x { hi[0] } else { lo[0] }, if y { hi[1] } else { lo[1] }, if z { hi[2] } else { lo[2] }]
+        };
         let positions = (0..8).map(|i| p(i & 1 == 1, i & 2 == 2, i & 4 == 4)).collect();
         let q = |a: u32, b: u32, c: u32, d: u32| [[a, b, c], [a, c, d]];
         let faces = [q(0, 2, 3, 1), q(4, 5, 7, 6), q(0, 1, 5, 4), q(2, 6, 7, 3), q(0, 4, 6, 2), q(1, 3, 7, 5)];

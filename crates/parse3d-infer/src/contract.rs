@@ -427,6 +427,21 @@ pub fn check(
     let spec = kind.spec();
     let path = &info.path;
     let mis = |d: String| InferError::mismatch(path, kind.name(), d);
+    // Output roles named by overrides or metadata must exist in the contract.
+    let meta_map = match info.metadata.get(meta::OUTPUTS) {
+        Some(t) => parse_output_map(&format!("{}: metadata {}", path.display(), meta::OUTPUTS), t)?,
+        None => BTreeMap::new(),
+    };
+    for map in [&overrides.outputs, &meta_map] {
+        if let Some(r) = map.keys().find(|r| !spec.outputs.iter().any(|o| o.role == r.as_str())) {
+            let roles: Vec<&str> = spec.outputs.iter().map(|o| o.role).collect();
+            return Err(InferError::BadOption {
+                key: "output role".into(),
+                value: r.clone(),
+                expected: format!("a role of {kind}: {}", roles.join(", ")),
+            });
+        }
+    }
     // Input.
     let (input, src) = match (&overrides.input, info.metadata.get(meta::INPUT)) {
         (Some(n), _) => (Some(n.clone()), "the input override"),
@@ -482,21 +497,6 @@ pub fn check(
     }
     let in_spec = [DimSpec::Batch, DimSpec::Exact(spec.input.channels), DimSpec::Height, DimSpec::Width];
     let in_shape = shape_fits(in_dims, &in_spec, h, w).ok_or_else(bad_in)?;
-    // Outputs.
-    let meta_map = match info.metadata.get(meta::OUTPUTS) {
-        Some(t) => parse_output_map(&format!("{}: metadata {}", path.display(), meta::OUTPUTS), t)?,
-        None => BTreeMap::new(),
-    };
-    for map in [&overrides.outputs, &meta_map] {
-        if let Some(r) = map.keys().find(|r| !spec.outputs.iter().any(|o| o.role == r.as_str())) {
-            let roles: Vec<&str> = spec.outputs.iter().map(|o| o.role).collect();
-            return Err(InferError::BadOption {
-                key: "output role".into(),
-                value: r.clone(),
-                expected: format!("a role of {kind}: {}", roles.join(", ")),
-            });
-        }
-    }
     let mut taken: Vec<&str> = Vec::new();
     let mut outputs = Vec::with_capacity(spec.outputs.len());
     // First the outputs named explicitly or by role/alias, then shape matches.
@@ -753,7 +753,11 @@ mod tests {
         assert!(e.contains("expected an input named \"image\"") && e.contains("pixels"), "{e}");
         let ov = Overrides { input: Some("pixels".into()), ..Default::default() };
         assert!(resolve(&m, &ov).is_ok());
-        let ov = Overrides { outputs: [("corner".into(), "nope".into())].into(), ..Default::default() };
+        let ov = Overrides {
+            input: Some("pixels".into()),
+            outputs: [("corner".into(), "nope".into())].into(),
+            ..Default::default()
+        };
         let e = check(&m, ContractKind::Layout1d, Source::Override, &ov).unwrap_err().to_string();
         assert!(e.contains("\"nope\""), "{e}");
         let ov = Overrides { outputs: [("walls".into(), "x".into())].into(), ..Default::default() };

@@ -279,7 +279,7 @@ mod tests {
         fn area_downscale_keeps_the_mean(w in 2usize..64, k in 1usize..4, seed in 0u32..1000) {
             // Integer-ratio downscales keep the image mean exactly (box filter).
             let src_w = w * k;
-            let data: Vec<f32> = (0..src_w).map(|i| ((i as u32 * 2654435761u32 ^ seed) % 1000) as f32 / 1000.0).collect();
+            let data: Vec<f32> = (0..src_w).map(|i| (((i as u32).wrapping_mul(2654435761u32) ^ seed) % 1000) as f32 / 1000.0).collect();
             let r = resize(&row(&data), w, 1, Wrap::Horizontal).unwrap();
             let m0: f32 = data.iter().sum::<f32>() / src_w as f32;
             let m1: f32 = r.data().iter().sum::<f32>() / w as f32;
@@ -288,7 +288,7 @@ mod tests {
 
         #[test]
         fn flip_commutes_with_panorama_resize(w in 1usize..30, tw in 1usize..30, seed in 0u32..1000) {
-            let data: Vec<f32> = (0..w).map(|i| ((i as u32 * 2654435761u32 ^ seed) % 997) as f32 / 997.0).collect();
+            let data: Vec<f32> = (0..w).map(|i| (((i as u32).wrapping_mul(2654435761u32) ^ seed) % 997) as f32 / 997.0).collect();
             let img = row(&data);
             let a = flip_horizontal(&resize(&img, tw, 1, Wrap::Horizontal).unwrap());
             let b = resize(&flip_horizontal(&img), tw, 1, Wrap::Horizontal).unwrap();
@@ -301,7 +301,8 @@ mod tests {
         fn double_flip_is_identity(w in 1usize..30, h in 1usize..5) {
             let data: Vec<f32> = (0..w * h * 3).map(|i| i as f32).collect();
             let img = Image::from_vec(w, h, 3, data.clone()).unwrap();
-            prop_assert_eq!(flip_horizontal(&flip_horizontal(&img)).data(), &data[..]);
+            let twice = flip_horizontal(&flip_horizontal(&img));
+            prop_assert_eq!(twice.data(), &data[..]);
             let mut d = data.clone();
             flip_last_axis(&mut d, w);
             flip_last_axis(&mut d, w);

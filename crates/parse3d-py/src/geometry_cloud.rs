@@ -89,8 +89,14 @@ fn chamfer(py: Python<'_>, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, squared: 
 #[pyo3(signature = (a, b, exact = true))]
 fn emd(py: Python<'_>, a: &Bound<'_, PyAny>, b: &Bound<'_, PyAny>, exact: bool) -> PyResult<f64> {
     let (a, b) = (points_of(a, "a")?, points_of(b, "b")?);
-    py.detach(|| if exact { emd_exact(&a, &b).map(|e| e.mean_distance) } else { emd_approx(&a, &b, 0.01).map(|e| e.mean_distance) })
-        .map_err(cloud_err)
+    py.detach(|| {
+        if exact {
+            emd_exact(&a, &b).map(|e| e.mean_distance)
+        } else {
+            emd_approx(&a, &b, 0.01).map(|e| e.mean_distance)
+        }
+    })
+    .map_err(cloud_err)
 }
 
 /// F-score of prediction `a` against reference `b` at distance `tau` (> 0).
@@ -197,7 +203,8 @@ fn voxel_iou(py: Python<'_>, a: PyReadonlyArrayDyn<'_, bool>, b: PyReadonlyArray
             b.shape()
         )));
     }
-    let (va, vb): (Vec<bool>, Vec<bool>) = (a.as_array().iter().copied().collect(), b.as_array().iter().copied().collect());
+    let (va, vb): (Vec<bool>, Vec<bool>) =
+        (a.as_array().iter().copied().collect(), b.as_array().iter().copied().collect());
     py.detach(|| occupancy_iou(&va, &vb)).map_err(cloud_err)
 }
 

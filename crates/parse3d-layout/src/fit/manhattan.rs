@@ -138,7 +138,7 @@ pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
             }
             let aniso = (l1 - l2) / (l1 + l2);
             let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
-            let weight = aniso * aniso * l1 * wmin;
+            let weight = aniso.powi(8) * l1 * wmin;
             (weight.is_finite() && weight > 0.0).then(|| ((4.0 * theta).rem_euclid(TAU), weight))
         })
         .collect();
@@ -157,16 +157,23 @@ pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
             .sum()
     };
     let peak = (0..BINS).max_by(|&a, &b| smooth(a).total_cmp(&smooth(b)))?;
-    let center = (peak as f64 + 0.5) / BINS as f64 * TAU;
-    let (mut cs, mut sn) = (0.0, 0.0);
-    for &(a, w) in &votes {
-        let diff = (a - center + PI).rem_euclid(TAU) - PI;
-        if diff.abs() < 20f64.to_radians() {
-            cs += w * a.cos();
-            sn += w * a.sin();
+    let mut center = (peak as f64 + 0.5) / BINS as f64 * TAU;
+    // Circular means over shrinking windows around the histogram peak.
+    for half_width_deg in [20.0f64, 6.0, 2.0] {
+        let (mut cs, mut sn) = (0.0, 0.0);
+        for &(a, w) in &votes {
+            let diff = (a - center + PI).rem_euclid(TAU) - PI;
+            if diff.abs() < half_width_deg.to_radians() {
+                cs += w * a.cos();
+                sn += w * a.sin();
+            }
         }
+        if cs == 0.0 && sn == 0.0 {
+            break;
+        }
+        center = sn.atan2(cs);
     }
-    let mean4 = sn.atan2(cs);
+    let mean4 = center;
     let mut yaw = mean4 / 4.0;
     if yaw <= -PI / 4.0 {
         yaw += PI / 2.0;

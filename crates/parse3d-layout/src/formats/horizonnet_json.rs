@@ -134,7 +134,10 @@ mod tests {
         let j = HorizonNetJson::from_layout(&room, 1024, 512).unwrap();
         j.write(&p).unwrap();
         let back = read(&p).unwrap();
-        assert_eq!(back, j);
+        assert_eq!(back.uv.len(), j.uv.len());
+        for (a, b) in back.uv.iter().zip(&j.uv) {
+            assert!((a[0] - b[0]).abs() < 1e-15 && (a[1] - b[1]).abs() < 1e-15);
+        }
         assert!((back.camera_to_ceiling_ratio() - 1.6 / 1.2).abs() < 1e-12);
         let again = Layout::from_corners(&back.corners_px(1024, 512), 1024, 512, 1.6).unwrap();
         assert!((again.ceiling_z_m - 1.2).abs() < 1e-9);

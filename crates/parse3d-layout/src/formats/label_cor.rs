@@ -11,7 +11,6 @@
 //! assert!(label_cor::parse("140 163\n140\n", "bad.txt").is_err());
 //! ```
 
-use std::io::Write;
 use std::path::Path;
 
 use parse3d_core::CoreError;
@@ -94,7 +93,7 @@ pub fn write(path: &Path, corners_px: &[[f64; 2]]) -> Result<(), LayoutError> {
         ));
     }
     let text = to_string(corners_px);
-    parse3d_core::io::write_atomic_with(path, |w| w.write_all(text.as_bytes()))?;
+    parse3d_core::io::write_atomic(path, text.as_bytes())?;
     Ok(())
 }
 

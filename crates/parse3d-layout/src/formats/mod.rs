@@ -26,36 +26,38 @@ pub(crate) fn read_text(path: &Path, format: &'static str) -> Result<String, Lay
     String::from_utf8(bytes).map_err(|e| CoreError::format(path, format, format!("not UTF-8 text: {e}")).into())
 }
 
-/// Which corner-file format a path holds, from its extension.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CornerFormat {
-    /// label_cor text (`.txt`).
-    LabelCor,
-    /// HorizonNet inference JSON (`.json` with `uv`).
-    HorizonNetJson,
-}
-
-impl CornerFormat {
-    /// The format of `path` by extension (`.txt` or `.json`, any case).
-    pub fn of_path(path: &Path) -> Option<Self> {
-        match path.extension()?.to_str()?.to_ascii_lowercase().as_str() {
-            "txt" => Some(Self::LabelCor),
-            "json" => Some(Self::HorizonNetJson),
-            _ => None,
-        }
-    }
-}
-
-/// Reads the label_cor corner list of a `.txt` label_cor file or a
-/// HorizonNet `.json` (whose `uv` is scaled by `width`, `height`).
+/// Reads the label_cor corner list of a corner file for a `width x height`
+/// panorama. By extension: `.txt` is label_cor; `.json` is recognised by its
+/// fields: HorizonNet (`uv`, scaled by the panorama size), PanoAnnotator
+/// (`layoutPoints`) or parse3d's layout JSON (`floor_xy_m`), the latter two
+/// projected with [`Layout::to_corners`](crate::Layout::to_corners).
 pub fn read_corners(path: &Path, width: usize, height: usize) -> Result<Vec<[f64; 2]>, LayoutError> {
-    match CornerFormat::of_path(path) {
-        Some(CornerFormat::LabelCor) => label_cor::read(path),
-        Some(CornerFormat::HorizonNetJson) => Ok(horizonnet_json::read(path)?.corners_px(width, height)),
-        None => Err(CoreError::format(
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("txt") => label_cor::read(path),
+        Some("json") => {
+            let text = read_text(path, "layout JSON")?;
+            let v: serde_json::Value =
+                serde_json::from_str(&text).map_err(|e| CoreError::format(path, "layout JSON", e.to_string()))?;
+            if v.get("uv").is_some() {
+                Ok(horizonnet_json::HorizonNetJson::parse(&text, path)?.corners_px(width, height))
+            } else if v.get("layoutPoints").is_some() {
+                panoannotator::parse(&text, path)?.to_corners(width, height)
+            } else if v.get("floor_xy_m").is_some() {
+                layout_json::parse(&text, path)?.to_corners(width, height)
+            } else {
+                Err(CoreError::format(
+                    path,
+                    "layout JSON",
+                    "expected HorizonNet (`uv`), PanoAnnotator (`layoutPoints`) or parse3d (`floor_xy_m`) fields",
+                )
+                .into())
+            }
+        }
+        _ => Err(CoreError::format(
             path,
             "corner file",
-            "expected a label_cor .txt or a HorizonNet .json file (by extension)",
+            "expected a label_cor .txt or a layout .json file (by extension)",
         )
         .into()),
     }

@@ -19,6 +19,7 @@
 
 pub mod corner_error;
 pub mod depth;
+pub mod files;
 pub mod iou;
 pub mod pixel_error;
 

@@ -289,7 +289,7 @@ proptest! {
         let mut mismatch = 0;
         for j in 0..h {
             for i in 0..w {
-                let a = base.depth_m.data()[j * w + (i + shift) % w];
+                let a = base.depth_m.data()[j * w + (i + w - shift) % w];
                 let b = turned.depth_m.data()[j * w + i];
                 if (a - b).abs() > 1e-3 { mismatch += 1; }
             }

@@ -1,5 +1,6 @@
 """Panorama projections (implemented in Rust): pixel/ray maps, rotation,
-perspective views and cubemaps of equirectangular panoramas.
+perspective views and cubemaps of equirectangular panoramas, and Manhattan
+alignment (``align``: vanishing points, aligned panorama, line map).
 
 Images are numpy arrays ``H x W x C`` (or ``H x W``) of ``uint8`` or
 ``float32``. Frames, pixel centres and angle signs: see CONVENTIONS.md

@@ -1,11 +1,26 @@
 """Type stubs of parse3d.pano."""
 
-from typing import Sequence, Tuple, Union
+from typing import Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
 
 _Image = Union[npt.NDArray[np.uint8], npt.NDArray[np.float32]]
+
+def align(
+    img: npt.NDArray[np.uint8],
+    seed: Optional[int] = None,
+    line_map: bool = False,
+) -> Tuple[npt.NDArray[np.generic], ...]:
+    """Manhattan alignment of a 2:1 ``uint8`` panorama (``H x W x 3`` or ``H x W``).
+
+    Returns ``(aligned, rotation, vanishing_points)``: the rotated panorama,
+    the 3x3 ``aligned_from_input`` rotation (aligned ray = R @ input ray) and
+    the three unit vanishing directions (rows, input frame; vertical first and
+    pointing up, then the directions R maps to +x and +y). With
+    ``line_map=True`` a fourth item is the ``H x W x 3`` Manhattan line map of
+    the aligned panorama (channels: vertical, x, y). Raises ``ValueError`` for
+    a non-2:1 image or one without vanishing directions (flat, dark)."""
 
 def e2p(
     img: _Image,

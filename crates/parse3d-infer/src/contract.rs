@@ -427,8 +427,12 @@ pub fn check(
     let spec = kind.spec();
     let path = &info.path;
     let mis = |d: String| InferError::mismatch(path, kind.name(), d);
+    // The metadata's names and flags describe the contract it declares; they
+    // do not apply when checking against another one.
+    let declared = info.metadata.get(meta::CONTRACT).and_then(|n| ContractKind::parse(n).ok());
+    let meta_get = |key: &str| if declared.is_none_or(|d| d == kind) { info.metadata.get(key) } else { None };
     // Output roles named by overrides or metadata must exist in the contract.
-    let meta_map = match info.metadata.get(meta::OUTPUTS) {
+    let meta_map = match meta_get(meta::OUTPUTS) {
         Some(t) => parse_output_map(&format!("{}: metadata {}", path.display(), meta::OUTPUTS), t)?,
         None => BTreeMap::new(),
     };
@@ -443,7 +447,7 @@ pub fn check(
         }
     }
     // Input.
-    let (input, src) = match (&overrides.input, info.metadata.get(meta::INPUT)) {
+    let (input, src) = match (&overrides.input, meta_get(meta::INPUT)) {
         (Some(n), _) => (Some(n.clone()), "the input override"),
         (None, Some(n)) => (Some(n.clone()), "metadata parse3d.input"),
         (None, None) => (None, ""),
@@ -577,7 +581,7 @@ pub fn check(
         })?;
         bound.push(OutputBinding { role: o.role, name: t.name.clone(), shape, activated: o.activated, source });
     }
-    let (activation, activation_source) = match (overrides.activation, info.metadata.get(meta::CORNER_OUTPUT)) {
+    let (activation, activation_source) = match (overrides.activation, meta_get(meta::CORNER_OUTPUT)) {
         (Some(a), _) => (a, Source::Override),
         (None, Some(v)) => {
             (Activation::parse(&format!("{}: metadata {}", path.display(), meta::CORNER_OUTPUT), v)?, Source::Metadata)

@@ -3,6 +3,7 @@
 //! | file | content |
 //! |---|---|
 //! | `aligned.png` | the panorama the network saw, at its original size (aligned unless `--no-align`) |
+//! | `layout.json` | the fitted room: parse3d's layout JSON (`parse3d_layout::formats::layout_json`), HorizonNet's `z0`/`z1`/`uv` with `uv` referring to `aligned.png`, plus the metric geometry |
 //! | `raw/<output>.npy` | with `save_raw`: each model output exactly as the model returned it (unmirrored run) |
 //! | `<role>.npy` | with `save_raw`: each output by contract role after checking, heat maps as probabilities, flip-averaged under flip TTA |
 //!
@@ -13,6 +14,7 @@ use std::path::Path;
 use parse3d_core::CoreError;
 use parse3d_core::image::save_png;
 use parse3d_core::npy::write_npy;
+use parse3d_layout::formats::layout_json;
 
 use crate::InferError;
 use crate::pipeline::PanoResult;
@@ -32,6 +34,9 @@ pub fn write_result(dir: &Path, input: &Path, result: &PanoResult, save_raw: boo
     let _ = input;
     std::fs::create_dir_all(dir).map_err(|e| CoreError::io(dir, e))?;
     save_png(&result.aligned, &dir.join("aligned.png"))?;
+    if let Some(fit) = &result.fit {
+        layout_json::write(&dir.join("layout.json"), &fit.layout, result.aligned.width(), result.aligned.height())?;
+    }
     if save_raw {
         let raw_dir = dir.join("raw");
         std::fs::create_dir_all(&raw_dir).map_err(|e| CoreError::io(&raw_dir, e))?;

@@ -90,7 +90,11 @@ pub fn align(img: &Image<u8>, params: &AlignParams) -> Result<Alignment, PanoErr
     let inliers = vanishing_points.map(|vp| {
         let v = Vector3::from(vp);
         let k = (0..3)
-            .max_by(|&a, &b| v.dot(&Vector3::from(frame.directions[a])).abs().total_cmp(&v.dot(&Vector3::from(frame.directions[b])).abs()))
+            .max_by(|&a, &b| {
+                v.dot(&Vector3::from(frame.directions[a]))
+                    .abs()
+                    .total_cmp(&v.dot(&Vector3::from(frame.directions[b])).abs())
+            })
             .unwrap_or(0);
         frame.inliers[k]
     });

@@ -78,8 +78,9 @@ pub fn line_map(
         return Err(CoreError::invalid("rotation aligned_from_input", "entries must be finite").into());
     }
     if let Some(i) = segments.iter().position(|s| !s.is_valid()) {
-        return Err(CoreError::invalid("line segments", format!("segment {i} is non-finite or has a non-unit normal"))
-            .into());
+        return Err(
+            CoreError::invalid("line segments", format!("segment {i} is non-finite or has a non-unit normal")).into()
+        );
     }
     let buf: Vec<AtomicU8> = (0..width * height * 3).map(|_| AtomicU8::new(0)).collect();
     let thr = params.inlier_angle_rad.sin();

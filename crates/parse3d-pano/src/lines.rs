@@ -140,8 +140,9 @@ impl LineParams {
 
     /// The side of the views for a panorama `width` pixels wide.
     pub fn view_size_for(&self, width: usize) -> usize {
-        self.view_size
-            .unwrap_or_else(|| ((width as f64 * (0.5 * self.fov_rad).tan() / std::f64::consts::PI).round() as usize).max(16))
+        self.view_size.unwrap_or_else(|| {
+            ((width as f64 * (0.5 * self.fov_rad).tan() / std::f64::consts::PI).round() as usize).max(16)
+        })
     }
 }
 
@@ -183,14 +184,22 @@ pub fn detect_segments(img: &Image<u8>, params: &LineParams) -> Result<Vec<LineS
     let gray = to_gray(img)?;
     let size = params.view_size_for(img.width());
     let centres = view_centres();
-    let axes: Vec<Vector3<f64>> =
-        centres.iter().map(|&(yaw, pitch)| Vector3::from(parse3d_core::equirect::ray_from_lonlat(yaw, pitch))).collect();
+    let axes: Vec<Vector3<f64>> = centres
+        .iter()
+        .map(|&(yaw, pitch)| Vector3::from(parse3d_core::equirect::ray_from_lonlat(yaw, pitch)))
+        .collect();
     let per_view: Vec<Result<Vec<LineSegment>, PanoError>> = centres
         .par_iter()
         .enumerate()
         .map(|(v, &(yaw, pitch))| {
-            let view =
-                PerspectiveView { fov_x_rad: params.fov_rad, yaw_rad: yaw, pitch_rad: pitch, roll_rad: 0.0, width: size, height: size };
+            let view = PerspectiveView {
+                fov_x_rad: params.fov_rad,
+                yaw_rad: yaw,
+                pitch_rad: pitch,
+                roll_rad: 0.0,
+                width: size,
+                height: size,
+            };
             let crop = e2p(&gray, &view)?;
             let found = lsdetect::detect(crop.data(), size, size, params.lsd_scale).map_err(|e| {
                 CoreError::shape("perspective view", format!("{size} x {size} gray"), format!("{} values", e.got))

@@ -12,9 +12,10 @@
 //!    `d1`), and `d3 = d1 × d2`.
 //! 2. **Voting**: each hypothesis scores `Σ w_i · max_k (1 − (n_i·d_k / s)²)₊`
 //!    with `s = sin(inlier_angle_rad)`; the best one wins.
-//! 3. **Refinement**: Gauss–Newton on the rotation (f64, Tukey-weighted
-//!    residuals `n_i · d_k` of the inliers, each assigned to its nearest
-//!    direction), which keeps the triple exactly orthonormal.
+//! 3. **Refinement**: Gauss–Newton on the rotation (f64; residuals `n_i · d_k`
+//!    of the inliers, each assigned to its nearest direction, weighted by
+//!    `w_i²` (inverse variance: a fitted normal's error falls as 1/length)
+//!    and Tukey's biweight), which keeps the triple exactly orthonormal.
 //!
 //! The vertical is the direction closest to the input's nominal up (`+z`, the
 //! direction the top row of the panorama points to; `CONVENTIONS.md`,
@@ -180,7 +181,8 @@ pub fn manhattan_directions(segments: &[LineSegment], params: &VanishingParams) 
         }
     }
 
-    let dirs: [Vector3<f64>; 3] = [rot.matrix().row(0).transpose(), rot.matrix().row(1).transpose(), rot.matrix().row(2).transpose()];
+    let dirs: [Vector3<f64>; 3] =
+        [rot.matrix().row(0).transpose(), rot.matrix().row(1).transpose(), rot.matrix().row(2).transpose()];
     let mut inliers = [0usize; 3];
     let mut sq = 0.0;
     for n in &normals {
@@ -304,8 +306,10 @@ fn gauss_newton_step(
                 if r.abs() >= thr {
                     continue;
                 }
+                // The error of a circle normal fitted to a segment falls as
+                // 1/length, so the inverse variance of r grows as weight².
                 let t = 1.0 - r * r * inv;
-                let wt = w * t * t;
+                let wt = w * w * t * t;
                 // d(n · exp(ω) d)/dω at ω = 0 is (d × n).
                 let j = dirs[k].cross(n);
                 h += wt * j * j.transpose();
@@ -346,11 +350,8 @@ mod tests {
         let mut out = Vec::new();
         for _ in 0..n {
             for axis in 0..3 {
-                let mut p = Vector3::new(
-                    rng.random_range(-3.0..3.0),
-                    rng.random_range(-3.0..3.0),
-                    rng.random_range(-1.5..1.5),
-                );
+                let mut p =
+                    Vector3::new(rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0), rng.random_range(-1.5..1.5));
                 if p.norm() < 0.5 {
                     p += Vector3::new(1.0, 1.0, 0.0);
                 }

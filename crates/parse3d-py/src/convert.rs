@@ -29,3 +29,26 @@ pub fn cloud_err(e: parse3d_cloud::CloudError) -> PyErr {
         _ => PyValueError::new_err(e.to_string()),
     }
 }
+
+/// Maps a scene (rendering, RGB-D) error to `OSError` (files) or `ValueError` (everything else).
+pub fn scene_err(e: parse3d_scene::SceneError) -> PyErr {
+    match e {
+        parse3d_scene::SceneError::Core(c) => core_err(c),
+        parse3d_scene::SceneError::CameraJson { .. } | parse3d_scene::SceneError::DepthFile { .. } => {
+            PyOSError::new_err(e.to_string())
+        }
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// Maps an inference error to `OSError` (files, the runtime library, model
+/// files) or `ValueError` (everything else).
+pub fn infer_err(e: parse3d_infer::InferError) -> PyErr {
+    use parse3d_infer::InferError as E;
+    match e {
+        E::Core(c) => core_err(c),
+        E::Pano(p) => pano_err(p),
+        E::RuntimeNotFound { .. } | E::RuntimeLoad { .. } | E::ModelLoad { .. } => PyOSError::new_err(e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}

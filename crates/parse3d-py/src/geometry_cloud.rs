@@ -18,7 +18,7 @@ use parse3d_core::TriMesh;
 use crate::convert::cloud_err;
 
 /// Copies an `N x 3` float32 or float64 array into points.
-fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f32; 3]>> {
+pub(crate) fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f32; 3]>> {
     let bad_shape = |shape: &[usize]| {
         PyValueError::new_err(format!("{what}: expected an N x 3 array of float32 or float64, found shape {shape:?}"))
     };
@@ -52,7 +52,7 @@ fn index_rows<T: numpy::Element + Copy + Into<i64>>(a: PyReadonlyArray2<'_, T>) 
 }
 
 /// Copies an `M x 3` array of int32, int64 or uint32 triangle indices.
-fn faces_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
+pub(crate) fn faces_of(obj: &Bound<'_, PyAny>) -> PyResult<Vec<[u32; 3]>> {
     let rows = if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, i64>>() {
         index_rows(a)?
     } else if let Ok(a) = obj.extract::<PyReadonlyArray2<'_, i32>>() {

@@ -1,8 +1,125 @@
-//! Functions of `parse3d._native.geometry` (see the module docs of each function).
+//! Mesh functions of `parse3d._native.geometry`: loading, surface sampling and
+//! depth rendering. Vertices are `N x 3` float32/float64 arrays, faces `M x 3`
+//! integer arrays; the GIL is released around the work. Frames and units:
+//! CONVENTIONS.md ("Pinhole camera", "Meshes").
 
+use nalgebra::Matrix4;
+use numpy::ndarray::Array2;
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use parse3d_core::mesh::sampling::{SurfaceSamples, sample_poisson_disk_with, sample_surface as sample_impl};
+use parse3d_core::{Pinhole, TriMesh};
+use parse3d_scene::render::{PinholeView, render_depth as render_impl};
+
+use crate::convert::{core_err, scene_err};
+use crate::geometry_cloud::{faces_of, points_of};
+
+fn mesh_of(vertices: &Bound<'_, PyAny>, faces: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
+    TriMesh::new(points_of(vertices, "vertices")?, faces_of(faces)?).map_err(core_err)
+}
+
+fn rows3<'py, T: numpy::Element + Copy>(py: Python<'py>, rows: &[[T; 3]]) -> PyResult<Bound<'py, PyArray2<T>>> {
+    let flat: Vec<T> = rows.iter().flatten().copied().collect();
+    let a = Array2::from_shape_vec((rows.len(), 3), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, a))
+}
+
+/// Reads a mesh file (.obj, .gltf, .glb, .ply, .off; chosen by extension) and
+/// returns `(vertices, faces)`: an N x 3 float32 array (metres, the file's
+/// frame; glTF is mapped from y-up to z-up) and an M x 3 int64 array.
+/// Degenerate triangles are dropped. Raises OSError for unreadable files and
+/// ValueError for malformed ones.
+#[pyfunction]
+fn load_mesh<'py>(
+    py: Python<'py>,
+    path: std::path::PathBuf,
+) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<i64>>)> {
+    let mesh = py.detach(|| parse3d_core::mesh::load_mesh(&path)).map_err(|e| match e {
+        parse3d_core::CoreError::Format { .. } => PyValueError::new_err(e.to_string()),
+        other => core_err(other),
+    })?;
+    let faces: Vec<[i64; 3]> = mesh.triangles.iter().map(|t| t.map(i64::from)).collect();
+    Ok((rows3(py, &mesh.positions)?, rows3(py, &faces)?))
+}
+
+/// `n` points distributed uniformly over the mesh surface (area-weighted),
+/// as an n x 3 float32 array; deterministic for a given `seed`.
+#[pyfunction]
+#[pyo3(signature = (vertices, faces, n, seed = 0))]
+fn sample_surface<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    faces: &Bound<'py, PyAny>,
+    n: usize,
+    seed: u64,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let mesh = mesh_of(vertices, faces)?;
+    let s: SurfaceSamples = py.detach(|| sample_impl(&mesh, n, seed)).map_err(core_err)?;
+    rows3(py, &s.points)
+}
+
+/// `n` points spread evenly over the mesh surface (Poisson-disk by sample
+/// elimination from `init_factor * n` uniform candidates, Yuksel 2015), as an
+/// n x 3 float32 array; deterministic for a given `seed`.
+#[pyfunction]
+#[pyo3(signature = (vertices, faces, n, seed = 0, init_factor = 5))]
+fn sample_poisson_disk<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    faces: &Bound<'py, PyAny>,
+    n: usize,
+    seed: u64,
+    init_factor: usize,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let mesh = mesh_of(vertices, faces)?;
+    let s = py.detach(|| sample_poisson_disk_with(&mesh, n, seed, init_factor)).map_err(core_err)?;
+    rows3(py, &s.points)
+}
+
+/// Renders the depth of a mesh seen by a pinhole camera (OpenCV frame: x
+/// right, y down, looking along +z). Returns a height x width float32 array
+/// of camera-frame z in metres, 0 where nothing is hit. `world_from_camera`
+/// is an optional rigid 4 x 4 pose (identity when omitted); the mesh is in
+/// world coordinates.
+#[pyfunction]
+#[pyo3(signature = (vertices, faces, fx, fy, cx, cy, width, height, world_from_camera = None))]
+fn render_depth<'py>(
+    py: Python<'py>,
+    vertices: &Bound<'py, PyAny>,
+    faces: &Bound<'py, PyAny>,
+    fx: f64,
+    fy: f64,
+    cx: f64,
+    cy: f64,
+    width: usize,
+    height: usize,
+    world_from_camera: Option<PyReadonlyArray2<'py, f64>>,
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let mesh = mesh_of(vertices, faces)?;
+    let camera = Pinhole::new(fx, fy, cx, cy, width, height).map_err(core_err)?;
+    let mut view = PinholeView::new(camera);
+    if let Some(m) = world_from_camera {
+        if m.shape() != [4, 4] {
+            return Err(PyValueError::new_err(format!(
+                "world_from_camera: expected a 4 x 4 float64 array, found shape {:?}",
+                m.shape()
+            )));
+        }
+        let a = m.as_array();
+        view.world_from_camera = Matrix4::from_fn(|r, c| a[[r, c]]);
+    }
+    let depth = py.detach(|| render_impl(&mesh, &view)).map_err(scene_err)?;
+    let a = Array2::from_shape_vec((height, width), depth.into_vec()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, a))
+}
+
 /// Adds this file's functions to the `geometry` submodule.
-pub fn add(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(sample_surface, m)?)?;
+    m.add_function(wrap_pyfunction!(sample_poisson_disk, m)?)?;
+    m.add_function(wrap_pyfunction!(render_depth, m)?)?;
     Ok(())
 }

@@ -7,6 +7,7 @@ mod convert;
 mod geometry;
 mod geometry_cloud;
 mod geometry_mesh;
+mod infer;
 mod pano;
 
 /// The native module; `python/parse3d` arranges it into submodules.
@@ -14,6 +15,7 @@ mod pano;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
+    infer::register(m)?;
     pano::register(m)?;
     Ok(())
 }

@@ -6,10 +6,12 @@ use numpy::ndarray::{Array, ArrayView2, IxDyn};
 use numpy::{PyArray, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::PyList;
+use pyo3::types::{PyList, PyTuple};
 
 use parse3d_core::{Image, equirect};
+use parse3d_pano::align::{AlignParams, align as align_impl};
 use parse3d_pano::cubemap::{c2e as c2e_impl, e2c as e2c_impl};
+use parse3d_pano::linemap::{LineMapParams, line_map as line_map_impl};
 use parse3d_pano::perspective::{PerspectiveView, e2p as e2p_impl, p2e as p2e_impl};
 use parse3d_pano::rotate::{rotate as rotate_impl, rotation_from_rows};
 use parse3d_pano::sample::Sample;
@@ -264,9 +266,57 @@ fn lonlat_to_px<'py>(py: Python<'py>, lonlat: PyReadonlyArray2<'py, f64>, w: usi
     })
 }
 
+/// Aligns the panorama `img` (`H x W x 3` or `H x W` `uint8`, `W = 2H`) to
+/// its Manhattan frame. Returns `(aligned, rotation, vanishing_points)`: the
+/// rotated panorama, the 3x3 `aligned_from_input` rotation (aligned ray =
+/// R · input ray) and the three unit vanishing directions in the input frame
+/// as rows (vertical first, pointing up; then the directions R maps to +x and
+/// +y). With `line_map=True` a fourth item is the `H x W x 3` Manhattan line
+/// map of the aligned panorama (channels: vertical, x, y; CONVENTIONS.md).
+#[pyfunction]
+#[pyo3(signature = (img, seed = None, line_map = false))]
+fn align<'py>(
+    py: Python<'py>,
+    img: &Bound<'py, PyAny>,
+    seed: Option<u64>,
+    line_map: bool,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (pano, flat) = match any_image(img, "img")? {
+        AnyImage::U8(pano, flat) => (pano, flat),
+        AnyImage::F32(..) => return Err(PyValueError::new_err("img: align expects a uint8 panorama, got float32")),
+    };
+    let mut params = AlignParams::default();
+    if let Some(seed) = seed {
+        params.vanishing.seed = seed;
+    }
+    let (w, h) = (pano.width(), pano.height());
+    let (result, map) = py
+        .detach(|| {
+            let a = align_impl(&pano, &params)?;
+            let map = if line_map {
+                Some(line_map_impl(&a.segments, &a.aligned_from_input, w, h, &LineMapParams::default())?)
+            } else {
+                None
+            };
+            Ok::<_, parse3d_pano::PanoError>((a, map))
+        })
+        .map_err(pano_err)?;
+    let m = result.aligned_from_input.matrix();
+    let rotation = PyArray2::from_owned_array(py, numpy::ndarray::Array2::from_shape_fn((3, 3), |(i, j)| m[(i, j)]));
+    let vps = result.vanishing_points;
+    let vps = PyArray2::from_owned_array(py, numpy::ndarray::Array2::from_shape_fn((3, 3), |(i, j)| vps[i][j]));
+    let aligned = to_numpy(py, result.image, flat)?;
+    let mut items: Vec<Bound<'py, PyAny>> = vec![aligned, rotation.into_any(), vps.into_any()];
+    if let Some(map) = map {
+        items.push(to_numpy(py, map, false)?);
+    }
+    PyTuple::new(py, items)
+}
+
 /// Creates the `pano` submodule and adds it to `parent`.
 pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     let m = PyModule::new(parent.py(), "pano")?;
+    m.add_function(wrap_pyfunction!(align, &m)?)?;
     m.add_function(wrap_pyfunction!(e2p, &m)?)?;
     m.add_function(wrap_pyfunction!(p2e, &m)?)?;
     m.add_function(wrap_pyfunction!(rotate, &m)?)?;

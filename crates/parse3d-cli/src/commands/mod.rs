@@ -2,23 +2,38 @@
 
 use clap::Subcommand;
 
+pub mod align;
+pub mod eval_layout;
 pub mod icp;
 pub mod inspect;
 pub mod layout;
+pub mod layout_fit;
 pub mod metrics;
+pub mod render;
+pub mod rgbd_to_cloud;
 pub mod synth;
 
 /// Every subcommand of `parse3d`.
 #[derive(Subcommand)]
 pub enum Command {
+    /// Align a panorama to its Manhattan frame (vertical up, walls along x/y); optionally write the line map and a JSON record.
+    Align(align::Args),
+    /// Evaluate predicted room layouts against ground truth (3D/2D IoU, corner and pixel error, depth RMSE, delta1).
+    EvalLayout(eval_layout::Args),
     /// Rigidly align one point cloud to another (ICP) and print `dst_from_src`.
     Icp(icp::Args),
     /// Show an ONNX model's inputs, outputs and metadata, and which model contract it fits.
     Inspect(inspect::Args),
     /// Room layouts of panoramas with a layout network: aligned.png, layout.json, layout.glb, overlay.png per image.
     Layout(layout::Args),
+    /// Fit a metric Manhattan room to saved network outputs (HorizonNet bon/cor or LayoutNet maps, .npy): layout.json, layout.glb, overlay.png.
+    LayoutFit(layout_fit::Args),
     /// Chamfer distances, F-score and (optionally) EMD between two point clouds.
     Metrics(metrics::Args),
+    /// Render the depth image of a mesh seen by a pinhole camera (or a panorama): 16-bit mm PNG or f32 metres NPY.
+    Render(render::Args),
+    /// Back-project an RGB-D frame (NYU, SUN RGB-D, TUM or mm depth) to a coloured point cloud PLY.
+    RgbdToCloud(rgbd_to_cloud::Args),
     /// Render a random synthetic Manhattan room panorama with its ground truth (label_cor, JSON).
     SynthRoom(synth::Args),
 }
@@ -26,10 +41,15 @@ pub enum Command {
 /// Runs one subcommand.
 pub fn run(command: Command) -> anyhow::Result<()> {
     match command {
+        Command::Align(args) => align::run(args),
+        Command::EvalLayout(args) => eval_layout::run(args),
         Command::Icp(args) => icp::run(args),
         Command::Inspect(args) => inspect::run(args),
         Command::Layout(args) => layout::run(args),
+        Command::LayoutFit(args) => layout_fit::run(args),
         Command::Metrics(args) => metrics::run(args),
+        Command::Render(args) => render::run(args),
+        Command::RgbdToCloud(args) => rgbd_to_cloud::run(args),
         Command::SynthRoom(args) => synth::run(args),
     }
 }

@@ -168,8 +168,7 @@ fn vnoise(seed: u32, x: f64, y: f64) -> f32 {
 
 /// Coordinate `u` along `w` of the horizontal position `r` (along the wall's axis).
 fn wall_u(w: &Wall, r: f64) -> f64 {
-    let start = w.start[1 - w.axis];
-    (r - start) * w.dir[1 - w.axis]
+    (r - w.start[w.axis]) * w.dir[w.axis]
 }
 
 impl Look {

@@ -259,12 +259,10 @@ pub fn generate(seed: u64, opts: &SynthOptions) -> Result<SynthRoom, PanoError> 
             ),
         )));
     };
+    // Geometry first, so that changes to the look never move the ground truth.
     let ceiling_height_m = rng.random_range(2.4..=3.5);
     let camera_height_m = rng.random_range(1.0..=1.8);
     let ceiling_z_m = ceiling_height_m - camera_height_m;
-    let mut scene = scene::Scene::new(poly, Vec::new(), camera_height_m, ceiling_z_m);
-    scene.boxes = furniture::place(&mut rng, &scene.poly, &scene.walls, opts.furniture, scene.floor_z, scene.ceil_z);
-    let look = look::Look::random(&mut rng, &scene);
     let room_yaw_rad = if opts.random_yaw { rng.random_range(-FRAC_PI_4..FRAC_PI_4) } else { 0.0 };
     let tilt_rad = if opts.max_tilt_deg > 0.0 {
         rng.random_range(opts.min_tilt_deg..=opts.max_tilt_deg).to_radians()
@@ -276,6 +274,9 @@ pub fn generate(seed: u64, opts: &SynthOptions) -> Result<SynthRoom, PanoError> 
     let level_from_input = Rotation3::from_axis_angle(&axis, tilt_rad);
     let aligned_from_level = Rotation3::from_axis_angle(&Vector3::z_axis(), -room_yaw_rad);
     let aligned_from_input = aligned_from_level * level_from_input;
+    let mut scene = scene::Scene::new(poly, Vec::new(), camera_height_m, ceiling_z_m);
+    scene.boxes = furniture::place(&mut rng, &scene.poly, &scene.walls, opts.furniture, scene.floor_z, scene.ceil_z);
+    let look = look::Look::random(&mut rng, &scene);
     let noise_seed: u32 = rng.random();
     let image = render::render(
         &scene,

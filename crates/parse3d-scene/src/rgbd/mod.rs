@@ -164,9 +164,32 @@ pub fn read_depth(path: &Path, encoding: DepthEncoding) -> Result<Image<f32>, Sc
     let raw = match encoding {
         DepthEncoding::NyuDisparity => read_pnm16(path, ByteOrder::Little).map_err(wrap)?,
         _ if is_pgm => read_pnm16(path, ByteOrder::Big).map_err(wrap)?,
-        _ => parse3d_core::image::load_gray16(path).map_err(wrap)?,
+        _ => {
+            check_png_is_gray(path, encoding)?;
+            parse3d_core::image::load_gray16(path).map_err(wrap)?
+        }
     };
     decode_depth(&raw, encoding)
+}
+
+/// Fails unless `path` is a single-channel (greyscale) PNG of 8 or 16 bits, so
+/// a colour image passed as depth is caught instead of converted to grey.
+fn check_png_is_gray(path: &Path, encoding: DepthEncoding) -> Result<(), SceneError> {
+    use std::io::Read;
+    let mut head = [0u8; 26];
+    let mut f = std::fs::File::open(path).map_err(|e| CoreError::io(path, e))?;
+    let bad = |d: String| SceneError::DepthFile { path: path.to_path_buf(), encoding: encoding.name().into(), detail: d };
+    f.read_exact(&mut head).map_err(|_| bad("too short for a PNG".into()))?;
+    if &head[..8] != b"\x89PNG\r\n\x1a\n" || &head[12..16] != b"IHDR" {
+        return Err(bad("expected a 16-bit greyscale PNG (or a .pgm)".into()));
+    }
+    let (bits, colour_type) = (head[24], head[25]);
+    if colour_type != 0 || !(bits == 16 || bits == 8) {
+        return Err(bad(format!(
+            "expected a single-channel 16-bit PNG, found PNG colour type {colour_type} with {bits}-bit samples"
+        )));
+    }
+    Ok(())
 }
 
 /// Reads a colour image: PPM (P6) through [`read_pnm8`], PNG or JPEG otherwise.

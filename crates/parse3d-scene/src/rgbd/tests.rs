@@ -94,5 +94,8 @@ fn real_sun_tum_redwood() {
     assert_eq!(cols.unwrap().len(), pts.len());
     // A wrong encoding is caught as a file error, not a panic.
     assert!(read_depth(&dir.join("nyu/NYU_color.ppm"), DepthEncoding::NyuDisparity).is_err());
-    assert!(read_depth(&dir.join("tum/TUM_color.png"), DepthEncoding::Tum).is_ok_and(|d| d.width() == 640));
+    assert!(matches!(
+        read_depth(&dir.join("tum/TUM_color.png"), DepthEncoding::Tum),
+        Err(SceneError::DepthFile { .. })
+    ));
 }

@@ -1,0 +1,166 @@
+//! The `parse3d._native.infer` submodule: `LayoutModel`, a layout network
+//! (ONNX, through ONNX Runtime) with its contract, pre-processing and fitter.
+
+use std::path::PathBuf;
+use std::sync::Mutex;
+
+use numpy::ndarray::{Array, IxDyn};
+use numpy::{PyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use parse3d_core::Image;
+use parse3d_infer::contract::{Activation, ContractKind, Overrides, parse_output_map};
+use parse3d_infer::pipeline::{self, LayoutModel as Inner, PipelineOptions};
+use parse3d_infer::SessionOptions;
+use parse3d_layout::fit::FitMode;
+use parse3d_layout::formats::layout_json;
+
+use crate::convert::{core_err, infer_err};
+
+/// An image given as a numpy array (`H x W x 3`, uint8 or float32 in [0, 1]) or a file path.
+fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<Image<u8>> {
+    if let Ok(arr) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
+        let (h, w, c) = hwc(arr.shape())?;
+        return Image::from_vec(w, h, c, arr.as_array().iter().copied().collect()).map_err(core_err);
+    }
+    if let Ok(arr) = obj.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+        let (h, w, c) = hwc(arr.shape())?;
+        let img = Image::from_vec(w, h, c, arr.as_array().iter().copied().collect()).map_err(core_err)?;
+        img.check_finite("image").map_err(core_err)?;
+        return Ok(img.to_u8());
+    }
+    if let Ok(path) = obj.extract::<PathBuf>() {
+        return parse3d_core::image::load_rgb8(&path).map_err(core_err);
+    }
+    Err(PyValueError::new_err("image: expected an H x W x 3 numpy array (uint8, or float32 in [0, 1]) or a file path"))
+}
+
+fn hwc(shape: &[usize]) -> PyResult<(usize, usize, usize)> {
+    match shape {
+        [h, w, 3] => Ok((*h, *w, 3)),
+        _ => Err(PyValueError::new_err(format!("image: expected shape (H, W, 3), found {shape:?}"))),
+    }
+}
+
+/// A layout network ready to run: `LayoutModel(path=None, contract=None, threads=None, ...)`.
+///
+/// `path=None` uses the bundled model (assets/models/layout-1d.onnx), which is
+/// not shipped yet: then a ValueError says so. `contract`, `input_name`,
+/// `outputs` ("role=name,...") and `logits` override the model's metadata
+/// (see MODELS.md). `predict` returns the fitted room as a dict (parse3d's
+/// layout JSON: metric floor polygon, heights, HorizonNet `uv` for the
+/// aligned panorama); `predict_raw` the network outputs by role.
+#[pyclass(name = "LayoutModel", module = "parse3d._native.infer")]
+struct LayoutModel {
+    inner: Mutex<Inner>,
+    options: PipelineOptions,
+}
+
+#[pymethods]
+impl LayoutModel {
+    #[new]
+    #[pyo3(signature = (path = None, contract = None, threads = None, input_name = None, outputs = None,
+                        logits = None, align = true, flip_tta = false, camera_height = 1.6, mode = "auto"))]
+    fn new(
+        py: Python<'_>,
+        path: Option<PathBuf>,
+        contract: Option<&str>,
+        threads: Option<usize>,
+        input_name: Option<String>,
+        outputs: Option<&str>,
+        logits: Option<bool>,
+        align: bool,
+        flip_tta: bool,
+        camera_height: f64,
+        mode: &str,
+    ) -> PyResult<Self> {
+        let overrides = Overrides {
+            contract: contract.map(ContractKind::parse).transpose().map_err(infer_err)?,
+            input: input_name,
+            outputs: outputs.map(|t| parse_output_map("outputs", t)).transpose().map_err(infer_err)?.unwrap_or_default(),
+            activation: logits.map(|l| if l { Activation::Logits } else { Activation::Probabilities }),
+        };
+        let mut options = PipelineOptions { align, flip_tta, ..PipelineOptions::default() };
+        options.fit_1d.camera_height_m = camera_height;
+        options.fit_1d.mode = mode.parse::<FitMode>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        options.fit_1d.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let path = match path {
+            Some(p) => p,
+            None => pipeline::bundled_model().map_err(infer_err)?,
+        };
+        let session = SessionOptions { threads, ..SessionOptions::default() };
+        let inner = py.detach(|| Inner::load(&path, &session, &overrides)).map_err(infer_err)?;
+        Ok(Self { inner: Mutex::new(inner), options })
+    }
+
+    /// The contract the model runs under (e.g. "layout-1d").
+    #[getter]
+    fn contract(&self) -> PyResult<String> {
+        Ok(self.lock()?.binding().kind.name().to_string())
+    }
+
+    /// The input shape `(1, C, H, W)` the model is fed.
+    #[getter]
+    fn input_shape(&self) -> PyResult<(usize, usize, usize, usize)> {
+        let s = self.lock()?.binding().input_shape;
+        Ok((s[0], s[1], s[2], s[3]))
+    }
+
+    /// Runs the whole pipeline (alignment unless `align=False`, network,
+    /// fitter) on a panorama and returns the room as a dict (layout JSON).
+    fn predict<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let img = image_arg(image)?;
+        let text = py
+            .detach(|| -> Result<String, parse3d_infer::InferError> {
+                let mut inner = self.inner.lock().unwrap_or_else(|p| p.into_inner());
+                let r = inner.process(&img, &self.options)?;
+                let fit = r.fit.ok_or_else(|| parse3d_infer::InferError::Unavailable {
+                    what: "layout fitting".into(),
+                    detail: format!("no fitter for {} outputs; use predict_raw", inner.binding().kind),
+                })?;
+                Ok(layout_json::to_string(&fit.layout, r.aligned.width(), r.aligned.height())?)
+            })
+            .map_err(infer_err)?;
+        py.import("json")?.call_method1("loads", (text,))
+    }
+
+    /// Runs only the network on an image (resized to the contract's size; no
+    /// alignment) and returns `{role: float32 array}`, heat maps as
+    /// probabilities. `line_map` (H x W x 3) is required for layout-2d.
+    #[pyo3(signature = (image, line_map = None, flip_tta = false))]
+    fn predict_raw<'py>(
+        &self,
+        py: Python<'py>,
+        image: &Bound<'py, PyAny>,
+        line_map: Option<&Bound<'py, PyAny>>,
+        flip_tta: bool,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let img = image_arg(image)?.to_f32();
+        let map = line_map.map(image_arg).transpose()?.map(|m| m.to_f32());
+        let pred = py
+            .detach(|| self.inner.lock().unwrap_or_else(|p| p.into_inner()).predict(&img, map.as_ref(), flip_tta))
+            .map_err(infer_err)?;
+        let d = PyDict::new(py);
+        for (role, shape, data) in pred.outputs.tensors {
+            let arr = Array::from_shape_vec(IxDyn(&shape), data)
+                .map_err(|e| PyValueError::new_err(format!("output {role}: {e}")))?;
+            d.set_item(role, PyArray::from_owned_array(py, arr))?;
+        }
+        Ok(d)
+    }
+}
+
+impl LayoutModel {
+    fn lock(&self) -> PyResult<std::sync::MutexGuard<'_, Inner>> {
+        Ok(self.inner.lock().unwrap_or_else(|p| p.into_inner()))
+    }
+}
+
+/// Creates the `infer` submodule and adds it to `parent`.
+pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
+    let m = PyModule::new(parent.py(), "infer")?;
+    m.add_class::<LayoutModel>()?;
+    parent.add_submodule(&m)
+}

@@ -210,8 +210,67 @@ def case_voxels(p3d, repeat):
            f"IoU of the two voxel sets {iou:.4f} ({ours.sum()} vs {theirs.sum()} voxels)")
 
 
+def bumpy_wall(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """A bumpy wall of n x n quads (2 n^2 triangles) 3 m in front of the camera (as benches/benches/render.rs)."""
+    u = np.linspace(0.0, 1.0, n + 1)
+    gu, gv = np.meshgrid(u, u)
+    x, y = 4.4 * (gu - 0.5), 3.4 * (gv - 0.5)
+    v = np.stack([x, y, 3.0 + 0.2 * np.sin(7 * x) * np.cos(5 * y)], axis=-1).reshape(-1, 3).astype(np.float32)
+    idx = np.arange((n + 1) * (n + 1)).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1], idx[:-1, 1:], idx[1:, :-1], idx[1:, 1:]
+    f = np.concatenate([np.stack([a, b, d], -1).reshape(-1, 3), np.stack([a, d, c], -1).reshape(-1, 3)])
+    return v, f.astype(np.int64)
+
+
+def case_render(p3d, repeat):
+    import open3d as o3d
+
+    fx, cx, cy, w, h = 525.0, 319.5, 239.5, 640, 480
+    for label, n in (("10k", 71), ("100k", 224)):
+        v, f = bumpy_wall(n)
+        k = o3d.core.Tensor([[fx, 0, cx], [0, fx, cy], [0, 0, 1]], o3d.core.Dtype.Float64)
+        pose = o3d.core.Tensor(np.eye(4), o3d.core.Dtype.Float64)
+
+        def peer():
+            scene = o3d.t.geometry.RaycastingScene()
+            scene.add_triangles(o3d.core.Tensor(v), o3d.core.Tensor(f.astype(np.uint32)))
+            rays = scene.create_rays_pinhole(k, pose, w, h)
+            t_hit = scene.cast_rays(rays)["t_hit"].numpy()
+            # Rays are not unit: t_hit is in units of the ray direction, whose z is 1, so t_hit is z.
+            return np.where(np.isfinite(t_hit), t_hit, 0.0).astype(np.float32)
+
+        t_peer, d_peer = median_time(peer, repeat)
+        t_ours, d_ours = median_time(lambda: p3d.geometry.render_depth(v, f, fx, fx, cx, cy, w, h), repeat)
+        both = (d_peer > 0) & (d_ours > 0)
+        acc = (f"max |depth diff| on {both.sum()} pixels hit by both: {np.abs(d_peer - d_ours)[both].max():.2e} m; "
+               f"{((d_peer > 0) != (d_ours > 0)).sum()} pixels hit by one only")
+        report(f"depth render 640x480, {label} tris", "open3d raycast", t_peer, t_ours, acc + " (peer incl. BVH build)")
+
+
+def case_poisson_disk(p3d, repeat):
+    import open3d as o3d
+
+    name, v, f = load_bunny()
+    mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f.astype(np.int32)))
+    n = 10_000
+    t_peer, pcd = median_time(lambda: mesh.sample_points_poisson_disk(n, init_factor=5, seed=1), repeat)
+    t_ours, pts = median_time(lambda: p3d.geometry.sample_poisson_disk(v, f, n, seed=1), repeat)
+
+    def nn_spread(x):
+        from scipy.spatial import cKDTree
+
+        d, _ = cKDTree(x).query(x, k=2)
+        d = d[:, 1]
+        return d.mean(), d.std() / d.mean(), d.min()
+
+    mp, cp, lp = nn_spread(np.asarray(pcd.points))
+    mo, co, lo = nn_spread(pts.astype(np.float64))
+    acc = (f"NN distance mean/CV/min: open3d {mp:.2e}/{cp:.3f}/{lp:.1e}, parse3d {mo:.2e}/{co:.3f}/{lo:.1e}")
+    report(f"Poisson-disk 10k ({name})", "open3d", t_peer, t_ours, acc)
+
+
 # Each case is `fn(p3d, repeat)` and prints its own rows with `report`.
-CASES = [case_normals, case_icp, case_chamfer, case_emd, case_voxels]
+CASES = [case_normals, case_icp, case_chamfer, case_emd, case_voxels, case_render, case_poisson_disk]
 
 
 def main() -> None:

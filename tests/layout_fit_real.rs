@@ -40,6 +40,8 @@ fn labels(sub: &str, step: usize) -> Option<Vec<PathBuf>> {
 #[derive(Default)]
 struct Score {
     ious: Vec<f64>,
+    /// (IoU, file, GT walls, fitted walls) of every room, for the report.
+    rooms: Vec<(f64, String, usize, usize)>,
     walls_right: usize,
     failures: Vec<String>,
 }
@@ -62,6 +64,11 @@ impl Score {
             self.failures.len(),
             self.failures
         );
+        let mut worst = self.rooms.clone();
+        worst.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (iou, file, gt, fit) in worst.iter().take(if full() { 12 } else { 3 }) {
+            eprintln!("  worst: {file}: 3D IoU {:.2}, {gt} walls fitted as {fit}", 100.0 * iou);
+        }
     }
 }
 
@@ -76,7 +83,9 @@ fn score_1d(files: &[PathBuf], noise: impl Fn(u64) -> Noise, keep: impl Fn(&[[f6
         match fit_1d(&out.bon, &out.cor, &Fit1dParams::default()) {
             Ok(fit) => {
                 let pred = fit.layout.to_corners(W, H).unwrap();
-                s.ious.push(room_ious(&pred, &gt, W, H).unwrap().iou3d);
+                let iou = room_ious(&pred, &gt, W, H).unwrap().iou3d;
+                s.ious.push(iou);
+                s.rooms.push((iou, name(path), gt.len() / 2, fit.layout.wall_count()));
                 s.walls_right += usize::from(fit.layout.wall_count() == gt.len() / 2);
             }
             Err(e) => s.failures.push(format!("{}: {e}", name(path))),

@@ -1,5 +1,7 @@
 """Type stubs of parse3d.geometry."""
 
+import os
+
 import numpy as np
 import numpy.typing as npt
 
@@ -40,3 +42,33 @@ def voxelize(
 
 def voxel_iou(a: npt.NDArray[np.bool_], b: npt.NDArray[np.bool_]) -> float:
     """Intersection over union of two boolean arrays of equal shape."""
+
+# --- Meshes and depth rendering (parse3d-core mesh, parse3d-scene). Vertices: N x 3 float32 or
+# float64 (metres); faces: M x 3 int32, int64 or uint32. Frames: CONVENTIONS.md ("Pinhole camera", "Meshes").
+
+def load_mesh(path: str | os.PathLike[str]) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int64]]:
+    """(vertices N x 3, faces M x 3) of an .obj, .gltf, .glb, .ply or .off file (glTF mapped
+    from y-up to z-up); degenerate triangles are dropped. OSError if unreadable, ValueError if malformed."""
+
+def sample_surface(vertices: npt.ArrayLike, faces: npt.ArrayLike, n: int, seed: int = 0) -> npt.NDArray[np.float32]:
+    """``n`` x 3 points uniformly distributed over the surface (area-weighted), deterministic per ``seed``."""
+
+def sample_poisson_disk(
+    vertices: npt.ArrayLike, faces: npt.ArrayLike, n: int, seed: int = 0, init_factor: int = 5
+) -> npt.NDArray[np.float32]:
+    """``n`` x 3 evenly spaced surface points: sample elimination (Yuksel 2015) of
+    ``init_factor * n`` uniform candidates; deterministic per ``seed``."""
+
+def render_depth(
+    vertices: npt.ArrayLike,
+    faces: npt.ArrayLike,
+    fx: float,
+    fy: float,
+    cx: float,
+    cy: float,
+    width: int,
+    height: int,
+    world_from_camera: npt.NDArray[np.float64] | None = None,
+) -> npt.NDArray[np.float32]:
+    """height x width camera-frame depth z in metres (0 where nothing is hit) of the mesh
+    (world coordinates) seen by an OpenCV pinhole camera with rigid 4 x 4 pose ``world_from_camera``."""

@@ -160,40 +160,37 @@ fn split_params(p: [f64; 2], q: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64, ou
     }
 }
 
-/// Where a point lies relative to a polygon.
-enum Location {
-    Inside,
-    Outside,
-    /// On the boundary, along an edge whose direction has the given sign of
-    /// dot product with the query direction.
-    OnEdge { same_direction: bool },
-}
-
-fn locate(poly: &[[f64; 2]], m: [f64; 2], dir: [f64; 2], eps: f64) -> Location {
+/// Whether the piece of boundary with midpoint `m` and direction `dir` lies
+/// along an edge of `poly` (collinear, within `eps`).
+fn on_boundary_of(poly: &[[f64; 2]], m: [f64; 2], dir: [f64; 2], eps: f64) -> bool {
     let n = poly.len();
-    for i in 0..n {
+    let dlen = dir[0].hypot(dir[1]);
+    (0..n).any(|i| {
         let p = poly[i];
         let q = poly[(i + 1) % n];
-        if dist_to_segment(m, p, q) <= eps {
-            let e = [q[0] - p[0], q[1] - p[1]];
-            let elen = e[0].hypot(e[1]);
-            let dlen = dir[0].hypot(dir[1]);
-            // Only edges parallel to the query piece carry it along the boundary;
-            // a crossing edge through the midpoint cannot happen after splitting.
-            if elen > 0.0 && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen {
-                return Location::OnEdge { same_direction: e[0] * dir[0] + e[1] * dir[1] > 0.0 };
-            }
-        }
-    }
-    if contains_point(poly, m) { Location::Inside } else { Location::Outside }
+        let e = [q[0] - p[0], q[1] - p[1]];
+        let elen = e[0].hypot(e[1]);
+        elen > 0.0 && dist_to_segment(m, p, q) <= eps && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen
+    })
 }
 
-/// Adds the shoelace terms of the pieces of `a`'s edges that bound `a ∩ b`.
-/// `shared` says whether pieces on `b`'s boundary running the same way count.
-fn boundary_terms(a: &[[f64; 2]], b: &[[f64; 2]], eps: f64, shared: bool, params: &mut Vec<f64>) -> f64 {
+/// Adds the shoelace terms of the pieces of `a`'s edges that bound the
+/// region `R(a) ∩ R(b)` (even-odd interiors; `b` may be `a` itself for the
+/// region's own area). Every edge is split where any edge of either polygon
+/// meets it; a piece bounds the region when the probes just left and right of
+/// its midpoint differ in membership, and it is oriented with the region on
+/// its left. Pieces of `a` lying along `b`'s boundary are skipped when
+/// `skip_shared`, so that shared boundary is counted once.
+fn boundary_terms(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    eps: f64,
+    skip_shared: bool,
+    params: &mut Vec<f64>,
+) -> f64 {
     let n = a.len();
-    let m = b.len();
     let mut sum = 0.0;
+    let inside = |m: [f64; 2]| contains_point(a, m) && contains_point(b, m);
     for i in 0..n {
         let p = a[i];
         let q = a[(i + 1) % n];
@@ -203,58 +200,65 @@ fn boundary_terms(a: &[[f64; 2]], b: &[[f64; 2]], eps: f64, shared: bool, params
         params.clear();
         params.push(0.0);
         params.push(1.0);
-        for j in 0..m {
-            split_params(p, q, b[j], b[(j + 1) % m], eps, params);
+        for poly in [a, b] {
+            let k = poly.len();
+            for j in 0..k {
+                split_params(p, q, poly[j], poly[(j + 1) % k], eps, params);
+            }
         }
         params.retain(|t| (0.0..=1.0).contains(t));
         params.sort_by(f64::total_cmp);
         let dir = [q[0] - p[0], q[1] - p[1]];
         let seg_len = dir[0].hypot(dir[1]);
+        let normal = [-dir[1] / seg_len, dir[0] / seg_len];
         for k in 0..params.len() - 1 {
             let (t0, t1) = (params[k], params[k + 1]);
             if (t1 - t0) * seg_len <= eps {
                 continue;
             }
-            let s = lerp(p, q, t0);
-            let e = lerp(p, q, t1);
             let mid = lerp(p, q, 0.5 * (t0 + t1));
-            let keep = match locate(b, mid, dir, eps) {
-                Location::Inside => true,
-                Location::Outside => false,
-                Location::OnEdge { same_direction } => shared && same_direction,
-            };
-            if keep {
-                sum += s[0] * e[1] - e[0] * s[1];
+            if skip_shared && on_boundary_of(b, mid, dir, eps) {
+                continue;
+            }
+            let d = (0.25 * (t1 - t0) * seg_len).min(1e3 * eps);
+            let left = inside([mid[0] + d * normal[0], mid[1] + d * normal[1]]);
+            let right = inside([mid[0] - d * normal[0], mid[1] - d * normal[1]]);
+            if left != right {
+                let s = lerp(p, q, t0);
+                let e = lerp(p, q, t1);
+                let term = s[0] * e[1] - e[0] * s[1];
+                sum += if left { term } else { -term };
             }
         }
     }
     sum
 }
 
-/// Counter-clockwise copy of a polygon.
-fn ccw(poly: &[[f64; 2]]) -> Vec<[f64; 2]> {
-    let mut v = poly.to_vec();
-    if signed_area(&v) < 0.0 {
-        v.reverse();
+/// Area of the region enclosed by a polygon under the even-odd rule: the
+/// usual area for a simple polygon (|shoelace|), and the area of the
+/// point set it encloses for a self-intersecting one (where the shoelace sum
+/// would let lobes of opposite winding cancel).
+pub fn region_area(poly: &[[f64; 2]]) -> f64 {
+    if poly.len() < 3 {
+        return 0.0;
     }
-    v
+    let eps = 1e-10 * scale(poly, &[]);
+    let mut params = Vec::with_capacity(4 * poly.len() + 2);
+    (0.5 * boundary_terms(poly, poly, eps, false, &mut params)).max(0.0)
 }
 
-/// Area of the intersection of two simple polygons (either orientation,
-/// convex or not). For self-intersecting input the interior is taken by the
-/// even-odd rule, which gives a defined but not necessarily meaningful value.
-/// Returns 0 for polygons with fewer than 3 vertices.
+/// Area of the intersection of the regions of two polygons (either
+/// orientation, convex or not). Regions are even-odd interiors, so a
+/// self-intersecting input contributes the point set it encloses (see
+/// [`region_area`]). Returns 0 for polygons with fewer than 3 vertices.
 pub fn intersection_area(a: &[[f64; 2]], b: &[[f64; 2]]) -> f64 {
     if a.len() < 3 || b.len() < 3 {
         return 0.0;
     }
-    let a = ccw(a);
-    let b = ccw(b);
-    let eps = 1e-10 * scale(&a, &b);
+    let eps = 1e-10 * scale(a, b);
     let mut params = Vec::with_capacity(2 * (a.len() + b.len()) + 2);
-    let s = boundary_terms(&a, &b, eps, true, &mut params) + boundary_terms(&b, &a, eps, false, &mut params);
-    // Clamp the last few ulps so that callers see 0 <= I <= min(|A|, |B|).
-    (0.5 * s).clamp(0.0, signed_area(&a).abs().min(signed_area(&b).abs()))
+    let s = boundary_terms(a, b, eps, false, &mut params) + boundary_terms(b, a, eps, true, &mut params);
+    (0.5 * s).max(0.0)
 }
 
 #[cfg(test)]
@@ -295,6 +299,17 @@ mod tests {
         let mut r = l.clone();
         r.reverse();
         assert!((intersection_area(&r, &square(0.5, 0.5, 1.0)) - 0.75).abs() < 1e-12);
+    }
+
+    #[test]
+    fn self_intersecting_regions_use_the_even_odd_rule() {
+        // A bow-tie: two triangles of area 1 each, opposite winding (shoelace 0).
+        let bowtie = [[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0]];
+        assert_eq!(signed_area(&bowtie), 0.0);
+        assert!((region_area(&bowtie) - 2.0).abs() < 1e-12);
+        assert!((intersection_area(&bowtie, &square(0.0, 0.0, 2.0)) - 2.0).abs() < 1e-12);
+        assert!((intersection_area(&bowtie, &square(0.0, 0.0, 1.0)) - 0.5).abs() < 1e-12);
+        assert!((region_area(&square(0.0, 0.0, 3.0)) - 9.0).abs() < 1e-12);
     }
 
     #[test]

@@ -102,7 +102,8 @@ pub fn rotation_from_rows(rows: [[f64; 3]; 3]) -> Result<Rotation3<f64>, PanoErr
         )
         .into());
     }
-    Ok(Rotation3::from_matrix_eps(&m, 1e-12, 100, Rotation3::identity()))
+    // Through a unit quaternion: exact for a rotation, and re-orthonormalised otherwise.
+    Ok(nalgebra::UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m)).to_rotation_matrix())
 }
 
 #[cfg(test)]

@@ -32,9 +32,8 @@ struct Case {
 }
 
 fn sorted_files(dir: &Path, exts: &[&str]) -> Vec<PathBuf> {
-    let mut out: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
-        .unwrap_or_default();
+    let mut out: Vec<PathBuf> =
+        std::fs::read_dir(dir).map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect()).unwrap_or_default();
     out.retain(|p| p.extension().and_then(|e| e.to_str()).is_some_and(|e| exts.contains(&e)));
     out.sort();
     out
@@ -90,6 +89,25 @@ fn walls(floor: &[Vector3<f64>]) -> Vec<(Vector3<f64>, f64)> {
         .collect()
 }
 
+/// The walls of the ground truth's own Manhattan frame: those within 5° (mod
+/// 90°) of the length-weighted dominant wall orientation. ZInD rooms have
+/// genuinely non-Manhattan walls, which no Manhattan alignment can make
+/// axis-parallel; they are left out (and counted) by this test of the
+/// ground truth alone, independently of the alignment under test.
+fn manhattan_walls(walls: &[(Vector3<f64>, f64)]) -> (Vec<(Vector3<f64>, f64)>, usize) {
+    let quarter = |d: &Vector3<f64>| d.y.atan2(d.x).to_degrees().rem_euclid(90.0);
+    let dist = |a: f64, b: f64| {
+        let d = (a - b).rem_euclid(90.0);
+        d.min(90.0 - d)
+    };
+    let support = |c: f64| walls.iter().filter(|(d, _)| dist(quarter(d), c) < 5.0).map(|(_, l)| l).sum::<f64>();
+    let Some(mode) = walls.iter().map(|(d, _)| quarter(d)).max_by(|a, b| support(*a).total_cmp(&support(*b))) else {
+        return (Vec::new(), 0);
+    };
+    let (keep, drop): (Vec<_>, Vec<_>) = walls.iter().partition(|(d, _)| dist(quarter(d), mode) < 5.0);
+    (keep, drop.len())
+}
+
 /// Angle between a direction and the nearest of ±x, ±y, degrees.
 fn off_axis_deg(d: &Vector3<f64>) -> f64 {
     (d.x.abs().max(d.y.abs()) / d.norm()).min(1.0).acos().to_degrees()
@@ -138,8 +156,11 @@ fn run_real(tilts: usize) -> Option<Figures> {
         };
         let up0 = up_of(&base.aligned_from_input);
         fig.untilted_up_from_z_deg.push(angle_deg(&up0, &Vector3::z()));
-        let gt_walls =
-            case.label_cor.as_ref().map(|p| walls(&floor_rays(p, case.x_scale, img.width(), img.height())));
+        let gt_walls = case.label_cor.as_ref().map(|p| {
+            let (keep, dropped) = manhattan_walls(&walls(&floor_rays(p, case.x_scale, img.width(), img.height())));
+            fig.non_manhattan_walls += dropped;
+            keep
+        });
         for _ in 0..tilts {
             let t = random_tilt(&mut rng, 15.0);
             let tilted = rotate(&img, &t).expect("rotation of a valid panorama");
@@ -153,17 +174,11 @@ fn run_real(tilts: usize) -> Option<Figures> {
             };
             fig.up_errors_deg.push(angle_deg(&up_of(&a.aligned_from_input), &(t * up0)));
             let offs: Vec<String> = gt_walls.iter().flatten().map(|(w, l)| format!("{:.2}@{:.1}", off_axis_deg(&(a.aligned_from_input * (t * w))), l)).collect();
-            eprintln!("{} up {:.3} up0z {:.2} segs {} inl {:?} t {:?} walls {:?}", case.name, fig.up_errors_deg.last().unwrap(), angle_deg(&up0, &Vector3::z()), a.segments.len(), a.inliers, a.timings, offs);
-            for (w, len) in gt_walls.iter().flatten() {
-                let d = a.aligned_from_input * (t * w);
-                let off = off_axis_deg(&d);
-                // Short walls have imprecise directions (corner pixels), and
-                // ZInD has non-Manhattan rooms: those are counted, not scored.
-                if off > 10.0 {
-                    fig.non_manhattan_walls += 1;
-                } else if *len >= 0.5 {
-                    fig.wall_errors_deg.push(off);
-                }
+            eprintln!("{} up {:.3} walls {:?}", case.name, fig.up_errors_deg.last().unwrap(), offs);
+            // Walls shorter than half the camera height have directions too
+            // imprecise (corner pixels) to score.
+            for (w, _) in gt_walls.iter().flatten().filter(|(_, len)| *len >= 0.5) {
+                fig.wall_errors_deg.push(off_axis_deg(&(a.aligned_from_input * (t * w))));
             }
         }
     }
@@ -201,15 +216,18 @@ fn real_panoramas_align_after_tilts() {
 
 fn real_panoramas_full_figure() {
     let Some(fig) = run_real(10) else { return };
+    let walls_ok = fig.wall_errors_deg.iter().filter(|&&e| e <= 2.0).count();
     println!(
-        "real: {} tilted trials, up error median {:.3}° p95 {:.3}° max {:.3}°; walls {} scored, max {:.3}° p95 {:.3}°, {} non-Manhattan; untilted up from +z median {:.2}° max {:.2}°; failures {:?}",
+        "real: {} tilted trials, up error median {:.3}° p95 {:.3}° max {:.3}°; walls {} scored, {} within 2°, median {:.3}° p95 {:.3}° max {:.3}°, {} non-Manhattan (per panorama, not scored); untilted up from +z median {:.2}° max {:.2}°; failures {:?}",
         fig.trials,
         percentile(&fig.up_errors_deg, 0.5),
         percentile(&fig.up_errors_deg, 0.95),
         percentile(&fig.up_errors_deg, 1.0),
         fig.wall_errors_deg.len(),
-        percentile(&fig.wall_errors_deg, 1.0),
+        walls_ok,
+        percentile(&fig.wall_errors_deg, 0.5),
         percentile(&fig.wall_errors_deg, 0.95),
+        percentile(&fig.wall_errors_deg, 1.0),
         fig.non_manhattan_walls,
         percentile(&fig.untilted_up_from_z_deg, 0.5),
         percentile(&fig.untilted_up_from_z_deg, 1.0),

@@ -111,7 +111,8 @@ fn render_depth<'py>(
         view.world_from_camera = Matrix4::from_fn(|r, c| a[[r, c]]);
     }
     let depth = py.detach(|| render_impl(&mesh, &view)).map_err(scene_err)?;
-    let a = Array2::from_shape_vec((height, width), depth.into_vec()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let a =
+        Array2::from_shape_vec((height, width), depth.into_vec()).map_err(|e| PyValueError::new_err(e.to_string()))?;
     Ok(PyArray2::from_owned_array(py, a))
 }
 

@@ -69,8 +69,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let depth = rgbd::read_depth(&args.depth, encoding)?;
     let color = args.color.as_deref().map(rgbd::read_color).transpose()?;
-    let (points, colors) = rgbd::rgbd_points(&depth, color.as_ref(), &camera, args.max_depth)?;
-    parse3d_core::mesh::write_ply_points(&args.output, &points, None, colors.as_deref())?;
-    println!("{}: {} points", args.output.display(), points.len());
+    let frame = rgbd::rgbd_points(&depth, color.as_ref(), &camera, args.max_depth)?;
+    parse3d_core::mesh::write_ply_points(&args.output, &frame.points, None, frame.colors.as_deref())?;
+    println!("{}: {} points", args.output.display(), frame.points.len());
     Ok(())
 }

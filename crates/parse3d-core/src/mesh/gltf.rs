@@ -73,9 +73,8 @@ pub fn read_gltf(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
         let world = parent * local;
         if let Some(mesh) = node.mesh() {
             for prim in mesh.primitives() {
-                read_primitive(&prim, &buffers, &world, &mut acc, &mut report).map_err(|d| {
-                    bad(format!("mesh {} primitive {}: {d}", mesh.index(), prim.index()))
-                })?;
+                read_primitive(&prim, &buffers, &world, &mut acc, &mut report)
+                    .map_err(|d| bad(format!("mesh {} primitive {}: {d}", mesh.index(), prim.index())))?;
             }
         }
         for child in node.children() {
@@ -212,7 +211,10 @@ pub fn write_glb(mesh: &TriMesh, texture: Option<&Image<u8>>, path: &Path) -> Re
 pub fn encode_glb(mesh: &TriMesh, texture: Option<&Image<u8>>) -> Result<Vec<u8>, CoreError> {
     check_writable(mesh, "glb writer")?;
     if mesh.triangles.is_empty() {
-        return Err(CoreError::degenerate("glb writer input mesh", "the mesh has no triangles (glTF needs at least one)"));
+        return Err(CoreError::degenerate(
+            "glb writer input mesh",
+            "the mesh has no triangles (glTF needs at least one)",
+        ));
     }
     if texture.is_some() && mesh.uvs.is_none() {
         return Err(CoreError::invalid("glb writer texture", "a texture was given but the mesh has no UVs"));
@@ -275,7 +277,8 @@ pub fn encode_glb(mesh: &TriMesh, texture: Option<&Image<u8>>) -> Result<Vec<u8>
         let view = push_view(&mut bin, png, None);
         pbr["baseColorTexture"] = json!({"index": 0});
         extra.insert("images".into(), json!([{"bufferView": view, "mimeType": "image/png"}]));
-        extra.insert("samplers".into(), json!([{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}]));
+        extra
+            .insert("samplers".into(), json!([{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}]));
         extra.insert("textures".into(), json!([{"sampler": 0, "source": 0}]));
     }
     while bin.len() % 4 != 0 {

@@ -108,10 +108,9 @@ pub fn save_mesh(mesh: &TriMesh, path: &Path) -> Result<(), CoreError> {
         Some("obj") => write_obj(mesh, path),
         Some("ply") => write_ply(mesh, path),
         Some("glb") => write_glb(mesh, None, path),
-        _ => Err(CoreError::invalid(
-            "mesh output extension",
-            format!("{}: expected .obj, .ply or .glb", path.display()),
-        )),
+        _ => {
+            Err(CoreError::invalid("mesh output extension", format!("{}: expected .obj, .ply or .glb", path.display())))
+        }
     }
 }
 
@@ -355,10 +354,11 @@ mod tests {
         for n in m.normals.unwrap() {
             assert_eq!(n, [0.0, 0.0, 1.0]);
         }
-        assert!((TriMesh::new(vec![[0.0; 3], [2.0, 0.0, 0.0], [0.0, 3.0, 0.0]], vec![[0, 1, 2]]).unwrap().area()
-            - 3.0)
-            .abs()
-            < 1e-12);
+        assert!(
+            (TriMesh::new(vec![[0.0; 3], [2.0, 0.0, 0.0], [0.0, 3.0, 0.0]], vec![[0, 1, 2]]).unwrap().area() - 3.0)
+                .abs()
+                < 1e-12
+        );
     }
 
     #[test]

@@ -40,13 +40,16 @@ pub fn read_off(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
         _ => 0,
     };
     let rest = first[keyword_len..].trim();
-    let counts_line = if rest.is_empty() { lines.next().ok_or_else(|| bad("no vertex/face counts".into()))? } else { rest };
+    let counts_line =
+        if rest.is_empty() { lines.next().ok_or_else(|| bad("no vertex/face counts".into()))? } else { rest };
     let counts: Vec<usize> = counts_line
         .split_whitespace()
         .take(2)
         .map(|t| t.parse().map_err(|_| bad(format!("bad count '{t}'"))))
         .collect::<Result<_, _>>()?;
-    let [nv, nf] = counts[..] else { return Err(bad(format!("expected vertex and face counts, found '{counts_line}'"))) };
+    let [nv, nf] = counts[..] else {
+        return Err(bad(format!("expected vertex and face counts, found '{counts_line}'")));
+    };
     let mut mesh = TriMesh { positions: Vec::with_capacity(nv.min(bytes.len())), ..TriMesh::default() };
     let mut report = LoadReport::default();
     for i in 0..nv {

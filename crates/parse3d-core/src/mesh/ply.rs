@@ -126,10 +126,7 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<(Encoding, Vec<Element>, us
     if !bytes.starts_with(b"ply") {
         return Err(bad("missing the 'ply' magic line".into()));
     }
-    let end = bytes
-        .windows(10)
-        .position(|w| w == b"end_header")
-        .ok_or_else(|| bad("no 'end_header' line".into()))?;
+    let end = bytes.windows(10).position(|w| w == b"end_header").ok_or_else(|| bad("no 'end_header' line".into()))?;
     let mut body = end + 10;
     while body < bytes.len() && bytes[body] != b'\n' {
         body += 1;

@@ -143,9 +143,12 @@ pub fn sample_poisson_disk_with(
     })
 }
 
+/// Neighbour lists in CSR form: per-point offsets (or counts) and `(index, distance)` entries.
+type NeighbourLists = (Vec<usize>, Vec<(u32, f32)>);
+
 /// Neighbour lists (CSR) of all pairs closer than `radius`, through a dense
 /// uniform grid whose cells are at least `radius` wide.
-fn neighbours(points: &[[f32; 3]], radius: f64) -> (Vec<usize>, Vec<(u32, f32)>) {
+fn neighbours(points: &[[f32; 3]], radius: f64) -> NeighbourLists {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
@@ -178,7 +181,7 @@ fn neighbours(points: &[[f32; 3]], radius: f64) -> (Vec<usize>, Vec<(u32, f32)>)
         fill[k as usize] += 1;
     }
     let r2 = (radius * radius) as f32;
-    let chunks: Vec<(Vec<usize>, Vec<(u32, f32)>)> = (0..points.len())
+    let chunks: Vec<NeighbourLists> = (0..points.len())
         .collect::<Vec<_>>()
         .par_chunks(2048)
         .map(|ids| {
@@ -237,7 +240,10 @@ fn eliminate(points: &[[f32; 3]], n: usize, r_max: f64, r_min: f64) -> Vec<u32> 
         let d = (d as f64).max(r_min);
         (1.0 - d / two_r).max(0.0).powi(8)
     };
-    let mut w: Vec<f64> = (0..m).into_par_iter().map(|i| nbrs[offsets[i]..offsets[i + 1]].iter().map(|&(_, d)| weight(d)).sum()).collect();
+    let mut w: Vec<f64> = (0..m)
+        .into_par_iter()
+        .map(|i| nbrs[offsets[i]..offsets[i + 1]].iter().map(|&(_, d)| weight(d)).sum())
+        .collect();
     let mut heap = IndexedMaxHeap::new(&w);
     let mut removed = vec![false; m];
     let mut remaining = m;

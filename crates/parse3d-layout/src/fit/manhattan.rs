@@ -192,12 +192,21 @@ pub(crate) struct Wall {
 
 /// A Manhattan room in the yawed frame: walls in column order and, for each
 /// joint between wall `k` and wall `k + 1`, the yawed direction of its column.
+///
+/// Neighbouring walls meet at a corner when that corner lies within
+/// `jump_tol` radians of the joint's column. Otherwise the boundary jumps
+/// there (the nearer wall hides a recess): parallel neighbours are joined by
+/// one hidden wall through the joint ray, perpendicular ones by a hidden step
+/// of two walls through the points where the joint ray meets them.
 #[derive(Debug, Clone)]
 pub(crate) struct Model {
     /// The walls.
     pub walls: Vec<Wall>,
     /// `joints[k]`: direction of the corner column between walls `k` and `k + 1`.
     pub joints: Vec<[f64; 2]>,
+    /// Angle between a meeting corner and its joint column beyond which the
+    /// joint is a jump (radians).
+    pub jump_tol: f64,
 }
 
 /// Weighted sums of one wall's observations, per axis.
@@ -254,6 +263,7 @@ pub(crate) fn fit_segments(
     cols: &[usize],
     margin: usize,
     forced_phase: Option<usize>,
+    jump_tol: f64,
 ) -> Option<Model> {
     let n = pts.len();
     let k = cols.len();
@@ -286,7 +296,7 @@ pub(crate) fn fit_segments(
         walls.push(Wall { axis, offset: s.fit(axis).0 });
     }
     let joints = (0..k).map(|j| yw.dir[cols[(j + 1) % k]]).collect();
-    Some(Model { walls, joints })
+    Some(Model { walls, joints, jump_tol })
 }
 
 /// Merges neighbouring parallel walls whose offsets differ by less than
@@ -327,8 +337,22 @@ pub(crate) fn assemble(model: &Model) -> Option<(Vec<[f64; 2]>, Vec<Option<usize
             let mut c = [0.0; 2];
             c[a.axis] = a.offset;
             c[b.axis] = b.offset;
-            corners.push(c);
-            edges.push(next);
+            let dir = model.joints[j];
+            let ang = (c[0] * dir[1] - c[1] * dir[0]).atan2(c[0] * dir[0] + c[1] * dir[1]).abs();
+            let (ta, tb) = (a.offset / dir[a.axis], b.offset / dir[b.axis]);
+            if ang > model.jump_tol && dir[a.axis].abs() > 1e-6 && dir[b.axis].abs() > 1e-6 && ta > 0.0 && tb > 0.0 {
+                // Hidden step: P on wall a and Q on wall b, both on the joint ray.
+                let p = [ta * dir[0], ta * dir[1]];
+                let q = [tb * dir[0], tb * dir[1]];
+                let mut st = [0.0; 2];
+                st[b.axis] = p[b.axis];
+                st[a.axis] = q[a.axis];
+                corners.extend([p, st, q]);
+                edges.extend([None, None, next]);
+            } else {
+                corners.push(c);
+                edges.push(next);
+            }
         } else {
             let dir = model.joints[j];
             let (ax, other) = (a.axis, 1 - a.axis);
@@ -449,7 +473,7 @@ pub(crate) fn rectangle_init(pts: &ColumnPoints, yw: &Yawed) -> Option<Model> {
         Wall { axis: 0, offset: med[3] },
     ];
     let joints = vec![[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]];
-    Some(Model { walls, joints })
+    Some(Model { walls, joints, jump_tol: f64::INFINITY })
 }
 
 #[cfg(test)]
@@ -493,10 +517,34 @@ mod tests {
                 Wall { axis: 0, offset: -2.0 },
             ],
             joints: vec![[1.0, 2.0], [1.0, -1.0], [-1.0, -1.0], [-0.6, 0.8], [-2.0, 2.0]],
+            jump_tol: 0.05,
         };
         let (poly, edges) = assemble(&model).unwrap();
         assert_eq!(poly.len(), 6);
         assert_eq!(edges.iter().filter(|e| e.is_none()).count(), 1);
         assert!(is_valid(&model, 1e-3));
+    }
+
+    #[test]
+    fn perpendicular_jump_inserts_a_hidden_step() {
+        // Near wall v = -0.6 ends on the joint ray; the far wall u = -5.5 starts
+        // on it: the corner where they would meet is far from the joint column.
+        let joint = [-0.93, -0.365];
+        let model = Model {
+            walls: vec![
+                Wall { axis: 0, offset: 1.2 },
+                Wall { axis: 1, offset: -0.6 },
+                Wall { axis: 0, offset: -5.5 },
+                Wall { axis: 1, offset: 4.0 },
+            ],
+            joints: vec![[1.2, -0.6], joint, [-5.5, 4.0], [1.2, 4.0]],
+            jump_tol: 0.05,
+        };
+        let (poly, edges) = assemble(&model).unwrap();
+        assert_eq!(poly.len(), 6);
+        assert_eq!(edges.iter().filter(|e| e.is_none()).count(), 2);
+        assert!(is_valid(&model, 1e-3));
+        let no_jump = Model { jump_tol: f64::INFINITY, ..model };
+        assert_eq!(assemble(&no_jump).unwrap().0.len(), 4);
     }
 }

@@ -103,6 +103,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
     let min_dist = params.peaks.min_distance(w);
     let margin = (params.corner_margin * min_dist as f64).round() as usize;
     let skip = 1.5 * std::f64::consts::TAU / w as f64;
+    let jump_tol = params.jump_tolerance * min_dist as f64 * std::f64::consts::TAU / w as f64;
     let min_edge = 1e-3 * params.camera_height_m;
 
     let mut peaks = find_peaks(cor, min_dist, params.peaks.min_prominence);
@@ -144,7 +145,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
             let mut cols: Vec<usize> = peaks[..4].iter().map(|p| p.column).collect();
             cols.sort_unstable();
             for phase in 0..2 {
-                if let Some(m) = fit_segments(&pts, &yw, &cols, margin, Some(phase)) {
+                if let Some(m) = fit_segments(&pts, &yw, &cols, margin, Some(phase), f64::INFINITY) {
                     consider(m, cols.clone());
                 }
             }
@@ -169,7 +170,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
         let chosen: &[Peak] = &peaks[..k];
         let mut cols: Vec<usize> = chosen.iter().map(|p| p.column).collect();
         cols.sort_unstable();
-        let Some(mut model) = fit_segments(&pts, &yw, &cols, margin, None) else { continue };
+        let Some(mut model) = fit_segments(&pts, &yw, &cols, margin, None, jump_tol) else { continue };
         merge_parallel(&mut model, 0.03);
         if !is_valid(&model, min_edge) {
             continue;
@@ -292,5 +293,26 @@ mod tests {
         assert!(check_1d_shapes(&[3, 1024], &[1024]).is_err());
         assert!(check_1d_shapes(&[2, 1024], &[1, 512]).is_err());
         assert_eq!(check_1d_shapes(&[2, 1024], &[1, 1024]).unwrap(), 1024);
+    }
+}
+#[cfg(test)]
+mod debug_tmp {
+    use super::*;
+    use crate::synth_outputs::{Noise, render_1d_from_corners};
+    #[test]
+    fn debug_rooms() {
+        let Ok(list) = std::env::var("LF_DEBUG") else { return };
+        for f in list.split(',') {
+            let p = parse3d_core::testdata::shared_data(&format!("layout/matterportlayout/label_cor_test/{f}")).unwrap();
+            let gt = crate::formats::label_cor::read(&p).unwrap();
+            let out = render_1d_from_corners(&gt, 1024, 512, &Noise::clean()).unwrap();
+            let fit = fit_1d(&out.bon, &out.cor, &Fit1dParams::default()).unwrap();
+            let gl = Layout::from_corners(&gt, 1024, 512, 1.6).unwrap();
+            eprintln!("{f}\n gt cols {:?}\n gt floor {:?}\n fit {:?}", gt.iter().step_by(2).map(|c| c[0]).collect::<Vec<_>>(), gl.floor_xy_m, fit);
+            let pk = find_peaks(&out.cor, 20, 0.03);
+            eprintln!(" peaks {:?}", pk.iter().map(|p| (p.column, p.prominence)).collect::<Vec<_>>());
+            let u = (0..1024).step_by(32).map(|i| format!("{:.2}/{:.2}", out.bon[i], out.bon[1024+i])).collect::<Vec<_>>();
+            eprintln!(" bon {:?}", u);
+        }
     }
 }

@@ -95,6 +95,10 @@ pub struct Fit1dParams {
     /// Estimate the room's yaw (walls not parallel to the panorama axes);
     /// when false the walls are assumed parallel to x and y.
     pub estimate_yaw: bool,
+    /// A joint whose walls would meet farther than this fraction of the
+    /// minimum peak distance from its corner column is a jump (a recess
+    /// hidden behind the nearer wall), closed by hidden walls.
+    pub jump_tolerance: f64,
 }
 
 impl Default for Fit1dParams {
@@ -107,6 +111,7 @@ impl Default for Fit1dParams {
             corner_margin: 0.5,
             refine_iterations: 3,
             estimate_yaw: true,
+            jump_tolerance: 0.75,
         }
     }
 }
@@ -126,6 +131,9 @@ impl Fit1dParams {
         }
         if self.peaks.max_candidates < 4 {
             return Err(bad("peaks.max_candidates", format!("must be >= 4, got {}", self.peaks.max_candidates)));
+        }
+        if !(self.jump_tolerance.is_finite() && self.jump_tolerance > 0.0) {
+            return Err(bad("jump_tolerance", format!("must be finite and > 0, got {}", self.jump_tolerance)));
         }
         if !(self.corner_margin.is_finite() && (0.0..1.0).contains(&self.corner_margin)) {
             return Err(bad("corner_margin", format!("must lie in [0, 1), got {}", self.corner_margin)));

@@ -9,6 +9,14 @@
 //! × the smaller height, union = sum of the volumes − intersection. Both IoUs
 //! are scale-free in the sense that the fixed camera height cancels.
 //!
+//! A self-intersecting floor polygon (some predictions with occluded
+//! corners cross themselves) is taken as the point set it encloses
+//! (even-odd rule, [`crate::polygon::region_area`]), so IoUs stay in [0, 1].
+//! HorizonNet's script hands such polygons to shapely, whose result on
+//! invalid input is undefined: it may raise (the script then scores 0) or
+//! mix the shoelace area with the point-set intersection (IoU above 1).
+//! Both flags of [`RoomIous`] report these cases.
+//!
 //! ```
 //! use parse3d_layout::{Layout, metrics::iou::room_ious};
 //! let a = Layout::new(vec![[-2.0, -2.0], [-2.0, 2.0], [2.0, 2.0], [2.0, -2.0]], 1.6, 1.0).unwrap();
@@ -20,7 +28,7 @@
 
 use crate::LayoutError;
 use crate::corners::{ceiling_z_per_corner, check_corners, floor_xy_from_corners};
-use crate::polygon::{intersection_area, is_simple, signed_area};
+use crate::polygon::{intersection_area, is_simple, region_area};
 
 /// The camera height HorizonNet's evaluation fixes for every layout, metres.
 pub const EVAL_CAMERA_HEIGHT_M: f64 = 1.6;
@@ -32,8 +40,8 @@ pub struct RoomIous {
     pub iou2d: f64,
     /// Prism (room volume) IoU in [0, 1].
     pub iou3d: f64,
-    /// Whether the predicted floor polygon crosses itself (its IoU is then
-    /// taken with the even-odd interior).
+    /// Whether the predicted floor polygon crosses itself (its region is then
+    /// its even-odd interior).
     pub pred_self_intersecting: bool,
     /// Whether the ground-truth floor polygon crosses itself. HorizonNet's
     /// script skips such files; parse3d still computes the values.
@@ -55,8 +63,8 @@ pub fn room_ious(pred: &[[f64; 2]], gt: &[[f64; 2]], width: usize, height: usize
     check_corners("ground-truth corners", gt, width, height)?;
     let (dt_floor, h_dt) = eval_room(pred, width, height);
     let (gt_floor, h_gt) = eval_room(gt, width, height);
-    let area_dt = signed_area(&dt_floor).abs();
-    let area_gt = signed_area(&gt_floor).abs();
+    let area_dt = region_area(&dt_floor);
+    let area_gt = region_area(&gt_floor);
     let inter = intersection_area(&dt_floor, &gt_floor);
     let union2d = area_dt + area_gt - inter;
     let inter3d = inter * h_dt.min(h_gt);

@@ -317,7 +317,7 @@ impl Look {
         let height = scene.ceil_z - scene.floor_z;
         let (albedo, ao, ambient_k) = match hit.surface {
             Surface::Floor => {
-                let d_wall = super::plan::distance_to_boundary(&scene.poly, [p[0], p[1]]);
+                let d_wall = wall_distance(&scene.walls, p);
                 let d_box = scene.boxes.iter().map(|b| footprint_distance(b, p)).fold(f64::INFINITY, f64::min);
                 let ao = (1.0 - 0.3 * (-d_wall / 0.25).exp()) * (1.0 - 0.45 * (-d_box / 0.12).exp());
                 (self.floor_albedo(p), ao as f32, 0.85)
@@ -326,7 +326,7 @@ impl Look {
                 if let Some(e) = self.light_emission(p) {
                     return e;
                 }
-                let d_wall = super::plan::distance_to_boundary(&scene.poly, [p[0], p[1]]);
+                let d_wall = wall_distance(&scene.walls, p);
                 (self.ceiling, (1.0 - 0.3 * (-d_wall / 0.3).exp()) as f32, 1.25)
             }
             Surface::Wall(i) => {
@@ -594,6 +594,19 @@ fn blocked_spans(w: &Wall, boxes: &[SynthBox], floor_z: f64) -> Vec<(f64, f64, f
             Some((u0.min(u1) - 0.05, u0.max(u1) + 0.05, b.max[2] - floor_z))
         })
         .collect()
+}
+
+/// Horizontal distance from `p` to the nearest wall (axis-aligned segments).
+#[inline]
+fn wall_distance(walls: &[Wall], p: [f64; 3]) -> f64 {
+    let mut best = f64::INFINITY;
+    for w in walls {
+        let a = w.axis;
+        let along = (w.lo - p[a]).max(p[a] - w.hi).max(0.0);
+        let perp = p[1 - a] - w.c;
+        best = best.min(along * along + perp * perp);
+    }
+    best.sqrt()
 }
 
 /// Horizontal distance from `p` to the footprint of `b` (0 inside).

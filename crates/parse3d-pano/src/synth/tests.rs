@@ -130,12 +130,17 @@ fn untilted_corners_share_columns_and_reproject() {
             let t = room.ceiling_z_m / r[2];
             assert!((t * r[0] - p[0]).abs() < 1e-6 && (t * r[1] - p[1]).abs() < 1e-6);
         }
-        // Label order: starts at the smallest column; visible corners increase.
+        // Label order: starts at the smallest column (occluded or not).
         let cols: Vec<f64> = room.corners_px.iter().step_by(2).map(|c| c[0]).collect();
         assert!(cols.iter().all(|&x| x >= cols[0]));
         assert!(cols.iter().all(|&x| (-0.5..w as f64 - 0.5).contains(&x)));
         let visible: Vec<f64> = cols.iter().zip(&room.occluded).filter(|(_, o)| !**o).map(|(x, _)| *x).collect();
-        assert!(visible.windows(2).all(|p| p[0] < p[1]), "seed {seed}: {cols:?} {:?}", room.occluded);
+        // Visible corners go once around the circle: at most one wrap-around.
+        let descents = (0..visible.len()).filter(|&i| visible[(i + 1) % visible.len()] < visible[i]).count();
+        assert!(descents <= 1, "seed {seed}: {cols:?} {:?}", room.occluded);
+        if room.occluded.iter().all(|o| !o) {
+            assert!(cols.windows(2).all(|p| p[0] < p[1]), "seed {seed}: {cols:?}");
+        }
         // The floor polygon is clockwise seen from above (increasing longitude).
         assert!(plan::signed_area2(&room.floor_xy_m) < 0.0);
     }

@@ -22,6 +22,10 @@ const MARGIN: f64 = 0.5;
 /// An empty column range.
 const EMPTY: (u16, u16) = (1, 0);
 
+/// Inclusive pixel rows, and up to two inclusive column ranges (two when a
+/// panorama triangle crosses the seam; an unused range is [`EMPTY`]).
+type PixelBounds = ((u16, u16), [(u16, u16); 2]);
+
 /// One triangle, ready to draw. Edge planes and the supporting plane are
 /// sign-normalised so that a ray is inside when all three edge values are
 /// `>= 0`, and its parameter is `d / (n · r)` with `n = c0 + c1 + c2`, `d > 0`.
@@ -96,14 +100,14 @@ fn plane_normal(c: &[[f64; 3]; 3]) -> [f64; 3] {
 fn pixel_range(lo: f64, hi: f64, n: usize) -> Option<(u16, u16)> {
     let a = (lo - MARGIN).ceil().max(0.0);
     let b = (hi + MARGIN).floor().min(n as f64 - 1.0);
-    if !(a <= b) {
+    if a.is_nan() || b.is_nan() || a > b {
         return None;
     }
     Some((a as u16, b as u16))
 }
 
 /// Pixel rows and columns a pinhole camera may see the triangle in.
-fn pinhole_bounds(v: [[f64; 3]; 3], cam: &super::PinholeView) -> Option<((u16, u16), [(u16, u16); 2])> {
+fn pinhole_bounds(v: [[f64; 3]; 3], cam: &super::PinholeView) -> Option<PixelBounds> {
     let (near, far) = (cam.near_m, cam.far_m);
     if v.iter().all(|p| p[2] < near) || v.iter().all(|p| p[2] > far) {
         return None;
@@ -147,12 +151,7 @@ fn wrap_pos(a: f64) -> f64 {
 /// Pixel rows and columns (up to two column ranges, across the seam) of a
 /// spherical triangle in an equirectangular image. `c` are the sign-normalised
 /// edge planes (for the pole tests), `v` the camera-frame corners.
-fn equirect_bounds(
-    v: [[f64; 3]; 3],
-    c: &[[f64; 3]; 3],
-    w: usize,
-    h: usize,
-) -> Option<((u16, u16), [(u16, u16); 2])> {
+fn equirect_bounds(v: [[f64; 3]; 3], c: &[[f64; 3]; 3], w: usize, h: usize) -> Option<PixelBounds> {
     let lonlat = |p: [f64; 3]| equirect::lonlat_from_ray(p);
     let tol = |k: usize| 1e-12 * (dot(c[k], c[k])).sqrt();
     let north = (0..3).all(|k| c[k][2] >= -tol(k));
@@ -388,7 +387,8 @@ pub(super) fn render(meshes: &[&TriMesh], camera: &Camera, options: RenderOption
     let hit = |k: usize| win[k] != NO_HIT;
     let depth: Vec<f32> = (0..w * h).into_par_iter().map(|k| if hit(k) { near[k] } else { 0.0 }).collect();
     let far_d: Vec<f32> = (0..w * h).into_par_iter().map(|k| if hit(k) { far[k] } else { 0.0 }).collect();
-    let instance: Vec<u32> = win.par_iter().map(|&s| if s == NO_HIT { NO_HIT } else { setups[s as usize].mesh }).collect();
+    let instance: Vec<u32> =
+        win.par_iter().map(|&s| if s == NO_HIT { NO_HIT } else { setups[s as usize].mesh }).collect();
     let triangle = options.triangle_ids.then(|| {
         let t: Vec<u32> = win.par_iter().map(|&s| if s == NO_HIT { NO_HIT } else { setups[s as usize].tri }).collect();
         image(w, h, 1, t)

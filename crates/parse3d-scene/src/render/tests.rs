@@ -1,6 +1,6 @@
 use nalgebra::{Matrix4, Point3, Rotation3, Vector3};
-use parse3d_core::{Pinhole, TriMesh};
 use parry3d::query::{Ray, RayCast};
+use parse3d_core::{Pinhole, TriMesh};
 use proptest::prelude::*;
 
 use super::*;
@@ -17,8 +17,18 @@ fn cuboid(lo: [f32; 3], hi: [f32; 3]) -> TriMesh {
         })
         .collect();
     let triangles = vec![
-        [0, 2, 1], [1, 2, 3], [4, 5, 6], [5, 7, 6], [0, 1, 4], [1, 5, 4],
-        [2, 6, 3], [3, 6, 7], [0, 4, 2], [2, 4, 6], [1, 3, 5], [3, 7, 5],
+        [0, 2, 1],
+        [1, 2, 3],
+        [4, 5, 6],
+        [5, 7, 6],
+        [0, 1, 4],
+        [1, 5, 4],
+        [2, 6, 3],
+        [3, 6, 7],
+        [0, 4, 2],
+        [2, 4, 6],
+        [1, 3, 5],
+        [3, 7, 5],
     ];
     TriMesh::new(positions, triangles).unwrap()
 }
@@ -220,7 +230,8 @@ fn bad_input_is_rejected() {
     let pano = Camera::Equirect(EquirectView::new(0, 10));
     assert!(render(&[&m], &pano, RenderOptions::default()).is_err());
     // Degenerate triangles and an empty mesh draw nothing.
-    let flat = TriMesh::new(vec![[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [2.0, 0.0, 1.0]], vec![[0, 1, 2], [0, 0, 1]]).unwrap();
+    let flat =
+        TriMesh::new(vec![[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [2.0, 0.0, 1.0]], vec![[0, 1, 2], [0, 0, 1]]).unwrap();
     assert!(render_depth(&flat, &view).unwrap().data().iter().all(|&z| z == 0.0));
     assert!(render_depth(&TriMesh::default(), &view).unwrap().data().iter().all(|&z| z == 0.0));
 }

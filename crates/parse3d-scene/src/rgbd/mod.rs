@@ -25,7 +25,7 @@ use std::path::Path;
 use parse3d_core::{CoreError, Image, Pinhole};
 use rayon::prelude::*;
 
-pub use pnm::{ByteOrder, read_pnm16, read_pnm8};
+pub use pnm::{ByteOrder, read_pnm8, read_pnm16};
 
 use crate::SceneError;
 
@@ -178,7 +178,8 @@ fn check_png_is_gray(path: &Path, encoding: DepthEncoding) -> Result<(), SceneEr
     use std::io::Read;
     let mut head = [0u8; 26];
     let mut f = std::fs::File::open(path).map_err(|e| CoreError::io(path, e))?;
-    let bad = |d: String| SceneError::DepthFile { path: path.to_path_buf(), encoding: encoding.name().into(), detail: d };
+    let bad =
+        |d: String| SceneError::DepthFile { path: path.to_path_buf(), encoding: encoding.name().into(), detail: d };
     f.read_exact(&mut head).map_err(|_| bad("too short for a PNG".into()))?;
     if &head[..8] != b"\x89PNG\r\n\x1a\n" || &head[12..16] != b"IHDR" {
         return Err(bad("expected a 16-bit greyscale PNG (or a .pgm)".into()));
@@ -236,6 +237,16 @@ pub fn backproject(depth_m: &Image<f32>, camera: &Pinhole) -> Result<Image<f32>,
     Ok(Image::from_vec(w, camera.height, 3, out)?)
 }
 
+/// The valid points of an RGB-D frame, with their colours when a colour image
+/// was given (see [`rgbd_points`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RgbdPoints {
+    /// Camera-frame points, metres, in row-major pixel order.
+    pub points: Vec<[f32; 3]>,
+    /// The colour of each point, when a colour image was given.
+    pub colors: Option<Vec<[u8; 3]>>,
+}
+
 /// The valid points of an RGB-D frame (and their colours, when a colour image
 /// of the same size is given), in row-major pixel order, in the camera frame.
 /// Depths outside `(0, max_depth_m]` are dropped.
@@ -244,18 +255,22 @@ pub fn rgbd_points(
     color: Option<&Image<u8>>,
     camera: &Pinhole,
     max_depth_m: f32,
-) -> Result<(Vec<[f32; 3]>, Option<Vec<[u8; 3]>>), SceneError> {
-    if !(max_depth_m > 0.0) {
+) -> Result<RgbdPoints, SceneError> {
+    if max_depth_m.is_nan() || max_depth_m <= 0.0 {
         return Err(SceneError::invalid("max depth", format!("must be > 0 metres, got {max_depth_m}")));
     }
     if let Some(c) = color {
         check_size("colour image", c, 3, camera)?;
     }
     let cloud = backproject(depth_m, camera)?;
-    let keep: Vec<usize> = (0..depth_m.data().len()).filter(|&k| cloud.data()[3 * k + 2] <= max_depth_m).collect();
-    let points = keep.iter().map(|&k| [cloud.data()[3 * k], cloud.data()[3 * k + 1], cloud.data()[3 * k + 2]]).collect();
-    let colors = color.map(|c| keep.iter().map(|&k| [c.data()[3 * k], c.data()[3 * k + 1], c.data()[3 * k + 2]]).collect());
-    Ok((points, colors))
+    let xyz = cloud.data();
+    let keep: Vec<usize> = (0..depth_m.data().len()).filter(|&k| xyz[3 * k + 2] <= max_depth_m).collect();
+    let points = keep.iter().map(|&k| [xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]]).collect();
+    let colors = color.map(|c| {
+        let rgb = c.data();
+        keep.iter().map(|&k| [rgb[3 * k], rgb[3 * k + 1], rgb[3 * k + 2]]).collect()
+    });
+    Ok(RgbdPoints { points, colors })
 }
 
 fn check_size<T>(what: &str, img: &Image<T>, channels: usize, camera: &Pinhole) -> Result<(), SceneError> {

@@ -45,7 +45,7 @@ proptest! {
         let (u, v) = cam.project([p[0] as f64, p[1] as f64, p[2] as f64]).unwrap();
         prop_assert!((u - i as f64).abs() < 1e-3 && (v - j as f64).abs() < 1e-3);
         prop_assert_eq!(cloud.data().iter().filter(|x| x.is_nan()).count(), 3 * (64 * 48 - 1));
-        let (pts, _) = rgbd_points(&depth, None, &cam, 100.0).unwrap();
+        let pts = rgbd_points(&depth, None, &cam, 100.0).unwrap().points;
         prop_assert_eq!(pts.len(), 1);
     }
 }
@@ -89,9 +89,9 @@ fn real_sun_tum_redwood() {
     let cam = read_open3d_intrinsics(&dir.join("redwood_livingroom1/camera_primesense.json")).unwrap();
     assert_eq!(cam, intrinsics::PRIMESENSE_640X480);
     let color = read_color(&dir.join("redwood_livingroom1/color/00000.jpg")).unwrap();
-    let (pts, cols) = rgbd_points(&red, Some(&color), &cam, 3.0).unwrap();
-    assert_eq!(pts.len(), red.data().iter().filter(|&&z| z > 0.0).count());
-    assert_eq!(cols.unwrap().len(), pts.len());
+    let frame = rgbd_points(&red, Some(&color), &cam, 3.0).unwrap();
+    assert_eq!(frame.points.len(), red.data().iter().filter(|&&z| z > 0.0).count());
+    assert_eq!(frame.colors.unwrap().len(), frame.points.len());
     // A wrong encoding is caught as a file error, not a panic.
     assert!(read_depth(&dir.join("nyu/NYU_color.ppm"), DepthEncoding::NyuDisparity).is_err());
     assert!(matches!(

@@ -1,0 +1,40 @@
+"""Type stubs of parse3d.model (see model.py)."""
+
+from os import PathLike
+from typing import Any, Dict, Optional, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+ImageLike = Union[npt.NDArray[np.uint8], npt.NDArray[np.float32], str, "PathLike[str]"]
+
+class LayoutModel:
+    """A layout network checked against its contract, with pre-processing and the layout fitter."""
+
+    def __init__(
+        self,
+        path: Optional[Union[str, "PathLike[str]"]] = None,
+        contract: Optional[str] = None,
+        threads: Optional[int] = None,
+        input_name: Optional[str] = None,
+        outputs: Optional[str] = None,
+        logits: Optional[bool] = None,
+        align: bool = True,
+        flip_tta: bool = False,
+        camera_height: float = 1.6,
+        mode: str = "auto",
+    ) -> None: ...
+    @property
+    def contract(self) -> str:
+        """The contract the model runs under, e.g. ``"layout-1d"``."""
+    @property
+    def input_shape(self) -> Tuple[int, int, int, int]:
+        """The input shape ``(1, C, H, W)`` the model is fed."""
+    def predict(self, image: ImageLike) -> Dict[str, Any]:
+        """The fitted room of a panorama, as parse3d's layout JSON (a dict)."""
+    def predict_raw(
+        self, image: ImageLike, line_map: Optional[ImageLike] = None, flip_tta: bool = False
+    ) -> Dict[str, npt.NDArray[np.float32]]:
+        """The network outputs by contract role (heat maps as probabilities)."""
+
+__all__ = ["LayoutModel"]

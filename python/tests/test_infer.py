@@ -1,0 +1,102 @@
+"""Tests of parse3d.LayoutModel on the committed ONNX fixtures (crates/parse3d-infer/tests/fixtures)."""
+
+import os
+import pathlib
+
+import numpy as np
+import pytest
+
+import parse3d
+
+FIXTURES = pathlib.Path(__file__).resolve().parents[2] / "crates" / "parse3d-infer" / "tests" / "fixtures"
+
+
+def _runtime_available() -> bool:
+    if os.environ.get("ORT_DYLIB_PATH") or os.environ.get("PARSE3D_ORT_LIB"):
+        return True
+    try:
+        import onnxruntime  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _ort_path():
+    if not os.environ.get("ORT_DYLIB_PATH"):
+        try:
+            import glob
+
+            import onnxruntime
+
+            libs = sorted(glob.glob(os.path.join(os.path.dirname(onnxruntime.__file__), "capi", "libonnxruntime.so*")))
+            if libs:
+                os.environ["ORT_DYLIB_PATH"] = os.path.abspath(libs[-1])
+        except ImportError:
+            pass
+    if not _runtime_available():
+        pytest.skip("ONNX Runtime not installed (pip install 'onnxruntime>=1.31')")
+
+
+def known_input(channels, height, width):
+    c = np.arange(channels).reshape(-1, 1, 1)
+    h = np.arange(height).reshape(1, -1, 1)
+    w = np.arange(width).reshape(1, 1, -1)
+    return (((7 * c + 3 * h + 5 * w) % 256) / 255.0).astype(np.float32)
+
+
+def test_predict_raw_matches_onnxruntime():
+    ort = pytest.importorskip("onnxruntime")
+    path = FIXTURES / "layout1d.onnx"
+    model = parse3d.LayoutModel(str(path), threads=1)
+    assert model.contract == "layout-1d"
+    assert model.input_shape == (1, 3, 512, 1024)
+    # A 512x1024 float image in [0, 1]: no resize happens, so the outputs equal onnxruntime's.
+    chw = known_input(3, 512, 1024)
+    image = np.ascontiguousarray(np.transpose(chw, (1, 2, 0)))
+    out = model.predict_raw(image)
+    sess = ort.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    bon, cor = sess.run(["boundary", "corner"], {"image": chw[None]})
+    np.testing.assert_allclose(out["boundary"], bon, atol=1e-5)
+    np.testing.assert_allclose(out["corner"], 1.0 / (1.0 + np.exp(-cor)), atol=1e-5)
+
+
+def test_foreign_export_with_flags():
+    model = parse3d.LayoutModel(str(FIXTURES / "horizonnet_export.onnx"), contract="layout-1d")
+    out = model.predict_raw(np.full((256, 512, 3), 128, np.uint8), flip_tta=True)
+    assert out["boundary"].shape == (1, 2, 1024)
+    assert out["corner"].shape == (1, 1, 1024)
+    assert np.all((out["corner"] >= 0) & (out["corner"] <= 1))
+
+
+def test_contract_mismatch_is_value_error():
+    with pytest.raises(ValueError, match=r"expected shape \[1, 3, 512, 1024\].*found \[1, 3, 256, 512\]"):
+        parse3d.LayoutModel(str(FIXTURES / "wrong_shape.onnx"))
+    with pytest.raises(ValueError, match="unknown model contract"):
+        parse3d.LayoutModel(str(FIXTURES / "layout1d.onnx"), contract="layout-3d")
+
+
+def test_bad_files_are_os_errors(tmp_path):
+    with pytest.raises(OSError):
+        parse3d.LayoutModel(str(tmp_path / "missing.onnx"))
+    bad = tmp_path / "bad.onnx"
+    bad.write_bytes((FIXTURES / "layout1d.onnx").read_bytes()[:100])
+    with pytest.raises(OSError, match="not a loadable ONNX model"):
+        parse3d.LayoutModel(str(bad))
+
+
+def test_bad_images_are_value_errors():
+    model = parse3d.LayoutModel(str(FIXTURES / "layout1d.onnx"))
+    with pytest.raises(ValueError):
+        model.predict_raw(np.zeros((10, 20), np.uint8))
+    with pytest.raises(ValueError):
+        model.predict_raw(np.full((8, 16, 3), np.nan, np.float32))
+    with pytest.raises(ValueError, match="width = 2 x height"):
+        model.predict(np.zeros((480, 640, 3), np.uint8))
+
+
+def test_bundled_model_absent_says_so():
+    if (pathlib.Path(__file__).resolve().parents[2] / "assets" / "models" / "layout-1d.onnx").exists():
+        pytest.skip("the bundled model is shipped")
+    with pytest.raises(ValueError, match="not shipped yet"):
+        parse3d.LayoutModel()

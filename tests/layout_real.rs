@@ -5,8 +5,9 @@
 //! published PanoContext test predictions
 //! (`panocontext/horizonnet_pred_test`, HorizonNet JSON) against the 53
 //! ground-truth label_cor files (`panocontext/test_label_cor`) and compares
-//! the means with the figures HorizonNet's own `eval_general.py` reports for
-//! them (3D IoU 75.88, 2D IoU 78.87, RMSE 0.267, δ1 0.949).
+//! the means with the figures HorizonNet's own `eval_general.py` (shapely
+//! 2.2) gives for them; see the test for how self-intersecting predictions
+//! are treated.
 
 use std::path::Path;
 
@@ -49,10 +50,25 @@ fn horizonnet_panocontext_predictions_match_the_published_figures() {
         100.0 * m.pixel_error
     );
     assert_eq!(m.count, 53);
-    assert!((100.0 * m.iou3d - 75.88).abs() < 0.1, "3D IoU {}", 100.0 * m.iou3d);
-    assert!((100.0 * m.iou2d - 78.87).abs() < 0.1, "2D IoU {}", 100.0 * m.iou2d);
+    // Depth metrics: eval_general.py's figures over all 53 files.
     assert!((m.rmse_m - 0.267).abs() < 0.005, "RMSE {}", m.rmse_m);
     assert!((m.delta1 - 0.949).abs() < 0.005, "delta1 {}", m.delta1);
+
+    // IoUs. Four of the predictions cross themselves; on those, shapely's
+    // result is undefined (eval_general.py's 75.88 / 78.87 include one IoU of
+    // 149 % and three zeros from caught exceptions). On the 49 simple
+    // predictions, eval_general.py gives 3D 79.08 and 2D 82.26; over all 53
+    // with the invalid polygons repaired by shapely's make_valid (the point
+    // set they enclose, parse3d's definition) it gives 78.27 and 81.32.
+    let crossing: Vec<_> = results.iter().filter(|r| r.pred_self_intersecting).collect();
+    assert_eq!(crossing.len(), 4);
+    assert!(results.iter().all(|r| !r.gt_self_intersecting && r.iou2d <= 1.0 && r.iou3d <= r.iou2d + 1e-12));
+    let simple: Vec<_> = results.iter().filter(|r| !r.pred_self_intersecting).copied().collect();
+    let s = MetricsSummary::mean(&simple).unwrap();
+    assert!((100.0 * s.iou3d - 79.08).abs() < 0.1, "3D IoU (simple) {}", 100.0 * s.iou3d);
+    assert!((100.0 * s.iou2d - 82.26).abs() < 0.1, "2D IoU (simple) {}", 100.0 * s.iou2d);
+    assert!((100.0 * m.iou3d - 78.27).abs() < 0.1, "3D IoU {}", 100.0 * m.iou3d);
+    assert!((100.0 * m.iou2d - 81.32).abs() < 0.1, "2D IoU {}", 100.0 * m.iou2d);
 }
 
 #[test]

@@ -8,7 +8,14 @@ fn synth(c: &mut Criterion) {
     let mut g = c.benchmark_group("synth");
     g.sample_size(10);
     for (name, supersample) in [("room_1024x512_1spp", false), ("room_1024x512_2x2", true)] {
-        let opts = SynthOptions { width: 1024, min_walls: 8, max_walls: 8, max_tilt_deg: 8.0, supersample, ..Default::default() };
+        let opts = SynthOptions {
+            width: 1024,
+            min_walls: 8,
+            max_walls: 8,
+            max_tilt_deg: 8.0,
+            supersample,
+            ..Default::default()
+        };
         let mut seed = 0u64;
         g.bench_function(name, |b| {
             b.iter(|| {

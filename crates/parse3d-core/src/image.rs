@@ -174,7 +174,8 @@ pub fn save_png16(img: &Image<u16>, path: &Path) -> Result<(), CoreError> {
     if img.channels() != 1 {
         return Err(CoreError::shape("16-bit PNG image", "1 channel", format!("{} channels", img.channels())));
     }
-    let bytes: Vec<u8> = img.data().iter().flat_map(|v| v.to_be_bytes()).collect();
+    // The image crate takes 16-bit samples in native byte order (PNG itself is big-endian).
+    let bytes: Vec<u8> = img.data().iter().flat_map(|v| v.to_ne_bytes()).collect();
     let mut buf = Vec::new();
     image::ImageEncoder::write_image(
         image::codecs::png::PngEncoder::new(&mut buf),
@@ -226,6 +227,15 @@ mod tests {
         assert!(matches!(load_rgb8(&p), Err(CoreError::Format { .. })));
         std::fs::write(&p, b"not an image at all").unwrap();
         assert!(matches!(load_rgb8(&p), Err(CoreError::Format { .. })));
+    }
+
+    #[test]
+    fn png16_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("d.png");
+        let img = Image::from_vec(3, 2, 1, vec![0u16, 1, 1500, 0x1234, 40000, 65535]).unwrap();
+        save_png16(&img, &p).unwrap();
+        assert_eq!(load_gray16(&p).unwrap(), img);
     }
 
     #[test]

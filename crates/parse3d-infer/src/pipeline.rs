@@ -29,7 +29,7 @@ use std::time::Instant;
 
 use nalgebra::Rotation3;
 use parse3d_core::Image;
-use parse3d_layout::fit::{Fit1dParams, LayoutFit, fit_1d};
+use parse3d_layout::fit::{Fit1dParams, Fit2dParams, FitMode, LayoutFit, fit_1d, fit_2d};
 use parse3d_pano::align::{AlignParams, Alignment, align};
 use parse3d_pano::linemap::{LineMapParams, line_map};
 use parse3d_pano::lines::detect_segments;
@@ -54,9 +54,25 @@ pub struct PipelineOptions {
     pub line_map: LineMapParams,
     /// Also run on the mirrored panorama and average (about twice the time).
     pub flip_tta: bool,
-    /// The 1D fitter's parameters, including the camera height that fixes
-    /// the metric scale.
+    /// The 1D fitter's parameters (layout-1d), including the camera height
+    /// that fixes the metric scale.
     pub fit_1d: Fit1dParams,
+    /// The 2D fitter's parameters (layout-2d).
+    pub fit_2d: Fit2dParams,
+}
+
+impl PipelineOptions {
+    /// Sets the camera height (metres) and room shape of both fitters, and
+    /// checks their parameters.
+    pub fn with_room(mut self, camera_height_m: f64, mode: FitMode) -> Result<Self, InferError> {
+        self.fit_1d.camera_height_m = camera_height_m;
+        self.fit_1d.mode = mode;
+        self.fit_2d.camera_height_m = camera_height_m;
+        self.fit_2d.mode = mode;
+        self.fit_1d.validate()?;
+        self.fit_2d.validate()?;
+        Ok(self)
+    }
 }
 
 impl Default for PipelineOptions {
@@ -67,6 +83,7 @@ impl Default for PipelineOptions {
             line_map: LineMapParams::default(),
             flip_tta: false,
             fit_1d: Fit1dParams::default(),
+            fit_2d: Fit2dParams::default(),
         }
     }
 }
@@ -258,7 +275,13 @@ impl LayoutModel {
                 let cor = prediction.outputs.get("corner").unwrap_or_default();
                 Some(fit_1d(bon, cor, &options.fit_1d)?)
             }
-            _ => None,
+            ContractKind::Layout2d => {
+                let edges = prediction.outputs.get("edges").unwrap_or_default();
+                let corners = prediction.outputs.get("corners").unwrap_or_default();
+                let (w, h) = (self.binding.width(), self.binding.height());
+                Some(fit_2d(edges, corners, w, h, &options.fit_2d)?)
+            }
+            ContractKind::LayoutPerspective => None,
         };
         times.fit_s = t3.elapsed().as_secs_f64();
         Ok(PanoResult { alignment, aligned, prediction, fit, times })

@@ -202,9 +202,8 @@ mod tests {
 
     #[test]
     fn faces_look_along_their_axes() {
-        let expect = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [
-            0.0, 0.0, -1.0,
-        ]];
+        let expect =
+            [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]];
         for (face, e) in CubeFace::ALL.iter().zip(expect) {
             let view = face.view(9);
             let r = view.ray_in_pano(4.0, 4.0);

@@ -60,7 +60,14 @@ impl PerspectiveView {
     /// A view from angles in degrees (horizontal field of view, yaw, pitch,
     /// roll) and an image size. Not validated here; the functions that use it
     /// are ([`PerspectiveView::validate`]).
-    pub fn from_degrees(fov_deg: f64, yaw_deg: f64, pitch_deg: f64, roll_deg: f64, width: usize, height: usize) -> Self {
+    pub fn from_degrees(
+        fov_deg: f64,
+        yaw_deg: f64,
+        pitch_deg: f64,
+        roll_deg: f64,
+        width: usize,
+        height: usize,
+    ) -> Self {
         Self {
             fov_x_rad: fov_deg.to_radians(),
             yaw_rad: yaw_deg.to_radians(),
@@ -125,12 +132,9 @@ impl PerspectiveView {
     /// for a view that passes [`PerspectiveView::validate`].
     pub fn ray_in_pano(&self, x: f64, y: f64) -> [f64; 3] {
         let f = 0.5 * self.width as f64 / (0.5 * self.fov_x_rad).tan();
-        let d = Vector3::new(
-            (x - 0.5 * (self.width as f64 - 1.0)) / f,
-            (y - 0.5 * (self.height as f64 - 1.0)) / f,
-            1.0,
-        )
-        .normalize();
+        let d =
+            Vector3::new((x - 0.5 * (self.width as f64 - 1.0)) / f, (y - 0.5 * (self.height as f64 - 1.0)) / f, 1.0)
+                .normalize();
         let r = self.pano_from_camera() * d;
         [r.x, r.y, r.z]
     }

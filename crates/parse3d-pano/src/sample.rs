@@ -175,10 +175,9 @@ pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
     let t = num / den;
     let (t, base) = if t > 0.414_213_562_373_095 { ((t - 1.0) / (t + 1.0), FRAC_PI_4) } else { (t, 0.0) };
     let z = t * t;
-    let p = (((8.053_744_495_38e-2 * z - 1.387_768_560_32e-1) * z + 1.997_771_064_78e-1) * z - 3.333_294_915_39e-1)
-        * z
-        * t
-        + t;
+    let p =
+        (((8.053_744_495_38e-2 * z - 1.387_768_560_32e-1) * z + 1.997_771_064_78e-1) * z - 3.333_294_915_39e-1) * z * t
+            + t;
     let mut a = base + p;
     if swap {
         a = FRAC_PI_2 - a;
@@ -297,10 +296,7 @@ mod tests {
         assert!(matches!(check_equirect(&Image::<u8>::new(5, 2, 1), "p"), Err(PanoError::NotEquirect { .. })));
         let mut img = Image::<f32>::new(4, 2, 1);
         img.data_mut()[3] = f32::NAN;
-        assert!(matches!(
-            check_equirect(&img, "p"),
-            Err(PanoError::Core(CoreError::NonFinite { index: 3, .. }))
-        ));
+        assert!(matches!(check_equirect(&img, "p"), Err(PanoError::Core(CoreError::NonFinite { index: 3, .. }))));
         assert!(check_equirect(&Image::<u8>::new(4, 2, 3), "p").is_ok());
     }
 

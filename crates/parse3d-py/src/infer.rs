@@ -82,10 +82,9 @@ impl LayoutModel {
             outputs: outputs.map(|t| parse_output_map("outputs", t)).transpose().map_err(infer_err)?.unwrap_or_default(),
             activation: logits.map(|l| if l { Activation::Logits } else { Activation::Probabilities }),
         };
-        let mut options = PipelineOptions { align, flip_tta, ..PipelineOptions::default() };
-        options.fit_1d.camera_height_m = camera_height;
-        options.fit_1d.mode = mode.parse::<FitMode>().map_err(|e| PyValueError::new_err(e.to_string()))?;
-        options.fit_1d.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let mode = mode.parse::<FitMode>().map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let options =
+            PipelineOptions { align, flip_tta, ..PipelineOptions::default() }.with_room(camera_height, mode).map_err(infer_err)?;
         let path = match path {
             Some(p) => p,
             None => pipeline::bundled_model().map_err(infer_err)?,

@@ -9,6 +9,7 @@ mod geometry_cloud;
 mod geometry_mesh;
 mod infer;
 mod pano;
+mod synth;
 
 /// The native module; `python/parse3d` arranges it into submodules.
 #[pymodule]
@@ -17,5 +18,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     geometry::register(m)?;
     infer::register(m)?;
     pano::register(m)?;
+    synth::register(m)?;
     Ok(())
 }

@@ -55,7 +55,11 @@ fn any_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<AnyImage> {
 }
 
 /// An [`Image`] as a numpy array, `H x W` when `flat` (one channel) else `H x W x C`.
-fn to_numpy<'py, T: numpy::Element + Sample>(py: Python<'py>, img: Image<T>, flat: bool) -> PyResult<Bound<'py, PyAny>> {
+fn to_numpy<'py, T: numpy::Element + Sample>(
+    py: Python<'py>,
+    img: Image<T>,
+    flat: bool,
+) -> PyResult<Bound<'py, PyAny>> {
     let (w, h, c) = (img.width(), img.height(), img.channels());
     let shape: Vec<usize> = if flat && c == 1 { vec![h, w] } else { vec![h, w, c] };
     let arr = Array::from_shape_vec(IxDyn(&shape), img.into_vec())
@@ -108,31 +112,34 @@ fn p2e<'py>(
     let (h, w) = hw(out_hw);
     match any_image(img, "img")? {
         AnyImage::U8(persp, flat) => {
-            let view = PerspectiveView::from_degrees(fov_deg, yaw_deg, pitch_deg, roll_deg, persp.width(), persp.height());
+            let view =
+                PerspectiveView::from_degrees(fov_deg, yaw_deg, pitch_deg, roll_deg, persp.width(), persp.height());
             let (pano, mask) = py.detach(|| p2e_impl(&persp, &view, w, h)).map_err(pano_err)?;
             Ok((to_numpy(py, pano, flat)?, to_numpy(py, mask, true)?))
         }
         AnyImage::F32(persp, flat) => {
-            let view = PerspectiveView::from_degrees(fov_deg, yaw_deg, pitch_deg, roll_deg, persp.width(), persp.height());
+            let view =
+                PerspectiveView::from_degrees(fov_deg, yaw_deg, pitch_deg, roll_deg, persp.width(), persp.height());
             let (pano, mask) = py.detach(|| p2e_impl(&persp, &view, w, h)).map_err(pano_err)?;
             Ok((to_numpy(py, pano, flat)?, to_numpy(py, mask, true)?))
         }
     }
 }
 
-/// Rotates the panorama `img` by the 3x3 rotation `rotation`
-/// (`aligned_from_input`: content seen along ray `r` moves to `R r`).
+/// Rotates the panorama `img` by the 3x3 rotation `rotation` (any
+/// array-like; `aligned_from_input`: content seen along ray `r` moves to `R r`).
 #[pyfunction]
-fn rotate<'py>(
-    py: Python<'py>,
-    img: &Bound<'py, PyAny>,
-    rotation: PyReadonlyArray2<'py, f64>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let m = rotation.as_array();
-    if m.shape() != [3, 3] {
-        return Err(PyValueError::new_err(format!("rotation: expected a 3 x 3 array, found shape {:?}", m.shape())));
+fn rotate<'py>(py: Python<'py>, img: &Bound<'py, PyAny>, rotation: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let rows: Vec<Vec<f64>> =
+        rotation.extract().map_err(|_| PyValueError::new_err("rotation: expected a 3 x 3 array of numbers"))?;
+    if rows.len() != 3 || rows.iter().any(|r| r.len() != 3) {
+        let shape: Vec<usize> = rows.iter().map(Vec::len).collect();
+        return Err(PyValueError::new_err(format!(
+            "rotation: expected a 3 x 3 array, found {} rows of lengths {shape:?}",
+            rows.len()
+        )));
     }
-    let r = rotation_from_rows(std::array::from_fn(|i| std::array::from_fn(|j| m[[i, j]]))).map_err(pano_err)?;
+    let r = rotation_from_rows(std::array::from_fn(|i| std::array::from_fn(|j| rows[i][j]))).map_err(pano_err)?;
     match any_image(img, "img")? {
         AnyImage::U8(pano, flat) => to_numpy(py, py.detach(|| rotate_impl(&pano, &r)).map_err(pano_err)?, flat),
         AnyImage::F32(pano, flat) => to_numpy(py, py.detach(|| rotate_impl(&pano, &r)).map_err(pano_err)?, flat),
@@ -144,12 +151,18 @@ fn rotate<'py>(
 #[pyfunction]
 fn e2c<'py>(py: Python<'py>, img: &Bound<'py, PyAny>, face_w: usize) -> PyResult<Bound<'py, PyList>> {
     let faces: Vec<Bound<'py, PyAny>> = match any_image(img, "img")? {
-        AnyImage::U8(pano, flat) => {
-            py.detach(|| e2c_impl(&pano, face_w)).map_err(pano_err)?.into_iter().map(|f| to_numpy(py, f, flat)).collect::<PyResult<_>>()?
-        }
-        AnyImage::F32(pano, flat) => {
-            py.detach(|| e2c_impl(&pano, face_w)).map_err(pano_err)?.into_iter().map(|f| to_numpy(py, f, flat)).collect::<PyResult<_>>()?
-        }
+        AnyImage::U8(pano, flat) => py
+            .detach(|| e2c_impl(&pano, face_w))
+            .map_err(pano_err)?
+            .into_iter()
+            .map(|f| to_numpy(py, f, flat))
+            .collect::<PyResult<_>>()?,
+        AnyImage::F32(pano, flat) => py
+            .detach(|| e2c_impl(&pano, face_w))
+            .map_err(pano_err)?
+            .into_iter()
+            .map(|f| to_numpy(py, f, flat))
+            .collect::<PyResult<_>>()?,
     };
     PyList::new(py, faces)
 }
@@ -159,7 +172,10 @@ fn e2c<'py>(py: Python<'py>, img: &Bound<'py, PyAny>, face_w: usize) -> PyResult
 #[pyfunction]
 fn c2e<'py>(py: Python<'py>, faces: Vec<Bound<'py, PyAny>>, out_hw: (usize, usize)) -> PyResult<Bound<'py, PyAny>> {
     if faces.len() != 6 {
-        return Err(PyValueError::new_err(format!("faces: expected 6 cube faces (F, R, B, L, U, D), found {}", faces.len())));
+        return Err(PyValueError::new_err(format!(
+            "faces: expected 6 cube faces (F, R, B, L, U, D), found {}",
+            faces.len()
+        )));
     }
     let (h, w) = hw(out_hw);
     let mut u8_faces = Vec::with_capacity(6);
@@ -194,8 +210,11 @@ fn check_size(w: usize, h: usize) -> PyResult<()> {
     Ok(())
 }
 
-/// Copies an `N x K` float array, checking `K`.
-fn rows_of(arr: &PyReadonlyArray2<'_, f64>, k: usize, what: &str) -> PyResult<Vec<f64>> {
+/// Copies an `N x K` array-like of numbers (converted to float64), checking `K`.
+fn rows_of(obj: &Bound<'_, PyAny>, k: usize, what: &str) -> PyResult<Vec<f64>> {
+    let expected = || PyValueError::new_err(format!("{what}: expected an N x {k} array of numbers"));
+    let arr = obj.py().import("numpy")?.call_method1("asarray", (obj, "float64")).map_err(|_| expected())?;
+    let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| expected())?;
     let a: ArrayView2<'_, f64> = arr.as_array();
     if a.ncols() != k {
         return Err(PyValueError::new_err(format!("{what}: expected an N x {k} array, found shape {:?}", a.shape())));
@@ -224,18 +243,23 @@ fn map_rows<'py>(
 /// Unit rays (`N x 3`) of continuous pixels `px` (`N x 2`, columns `px, py`;
 /// integers are pixel centres) of a `w x h` panorama (CONVENTIONS.md).
 #[pyfunction]
-fn px_to_ray<'py>(py: Python<'py>, px: PyReadonlyArray2<'py, f64>, w: usize, h: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn px_to_ray<'py>(py: Python<'py>, px: &Bound<'py, PyAny>, w: usize, h: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
     check_size(w, h)?;
-    let v = rows_of(&px, 2, "px")?;
+    let v = rows_of(px, 2, "px")?;
     map_rows(py, v, 2, 3, |p, o| o.copy_from_slice(&equirect::ray_from_px(p[0], p[1], w, h)))
 }
 
 /// Continuous pixels (`N x 2`, `px` in [−0.5, w − 0.5)) of rays (`N x 3`, any
 /// non-zero length) in a `w x h` panorama.
 #[pyfunction]
-fn ray_to_px<'py>(py: Python<'py>, rays: PyReadonlyArray2<'py, f64>, w: usize, h: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn ray_to_px<'py>(
+    py: Python<'py>,
+    rays: &Bound<'py, PyAny>,
+    w: usize,
+    h: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     check_size(w, h)?;
-    let v = rows_of(&rays, 3, "rays")?;
+    let v = rows_of(rays, 3, "rays")?;
     map_rows(py, v, 3, 2, |r, o| {
         let (x, y) = equirect::px_from_ray([r[0], r[1], r[2]], w, h);
         o[0] = x;
@@ -245,9 +269,14 @@ fn ray_to_px<'py>(py: Python<'py>, rays: PyReadonlyArray2<'py, f64>, w: usize, h
 
 /// Longitude and latitude in radians (`N x 2`) of continuous pixels (`N x 2`).
 #[pyfunction]
-fn px_to_lonlat<'py>(py: Python<'py>, px: PyReadonlyArray2<'py, f64>, w: usize, h: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn px_to_lonlat<'py>(
+    py: Python<'py>,
+    px: &Bound<'py, PyAny>,
+    w: usize,
+    h: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     check_size(w, h)?;
-    let v = rows_of(&px, 2, "px")?;
+    let v = rows_of(px, 2, "px")?;
     map_rows(py, v, 2, 2, |p, o| {
         o[0] = equirect::lon_from_px(p[0], w);
         o[1] = equirect::lat_from_py(p[1], h);
@@ -257,9 +286,14 @@ fn px_to_lonlat<'py>(py: Python<'py>, px: PyReadonlyArray2<'py, f64>, w: usize, 
 /// Continuous pixels (`N x 2`, not wrapped) of longitudes and latitudes in
 /// radians (`N x 2`).
 #[pyfunction]
-fn lonlat_to_px<'py>(py: Python<'py>, lonlat: PyReadonlyArray2<'py, f64>, w: usize, h: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+fn lonlat_to_px<'py>(
+    py: Python<'py>,
+    lonlat: &Bound<'py, PyAny>,
+    w: usize,
+    h: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     check_size(w, h)?;
-    let v = rows_of(&lonlat, 2, "lonlat")?;
+    let v = rows_of(lonlat, 2, "lonlat")?;
     map_rows(py, v, 2, 2, |p, o| {
         o[0] = equirect::px_from_lon(p[0], w);
         o[1] = equirect::py_from_lat(p[1], h);

@@ -108,10 +108,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the output folder", args.output.display()))?;
     output::check_writable(&args.output)?;
-    let mut options = PipelineOptions { align: !args.no_align, flip_tta: args.flip_tta, ..PipelineOptions::default() };
-    options.fit_1d.camera_height_m = args.camera_height;
-    options.fit_1d.mode = args.mode.parse::<FitMode>()?;
-    options.fit_1d.validate()?;
+    let options = PipelineOptions { align: !args.no_align, flip_tta: args.flip_tta, ..PipelineOptions::default() }
+        .with_room(args.camera_height, args.mode.parse::<FitMode>()?)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let workers = args.workers.unwrap_or(cores).clamp(1, inputs.len().max(1));
     let threads = args.model_args.threads.or(Some((cores / workers).max(1)));

@@ -18,6 +18,12 @@ pub(crate) struct ColumnPoints {
     pub lon: Vec<f64>,
     /// Ceiling boundary angle below the horizon (negative), radians.
     pub v_ceil: Vec<f64>,
+    /// Floor boundary angle below the horizon (positive), radians.
+    pub v_floor: Vec<f64>,
+    /// Camera height above the floor, metres.
+    pub camera_height: f64,
+    /// Ceiling height above the camera (from the boundary ratio), metres.
+    pub ceiling_z: f64,
     /// Horizontal distance to the wall (metres), combined from the floor and
     /// ceiling boundaries; meaningful where `w > 0`.
     pub d: Vec<f64>,
@@ -52,7 +58,15 @@ impl ColumnPoints {
         let mid = ratios.len() / 2;
         ratios.select_nth_unstable_by(mid, f64::total_cmp);
         let ceiling_z = camera_height_m * ratios[mid];
-        let mut pts = Self { lon: Vec::with_capacity(w), v_ceil: Vec::with_capacity(w), d: vec![0.0; w], w: vec![0.0; w] };
+        let mut pts = Self {
+            lon: Vec::with_capacity(w),
+            v_ceil: Vec::with_capacity(w),
+            v_floor: v_floor.iter().map(|&v| v as f64).collect(),
+            camera_height: camera_height_m,
+            ceiling_z,
+            d: vec![0.0; w],
+            w: vec![0.0; w],
+        };
         for i in 0..w {
             pts.lon.push(parse3d_core::equirect::lon_from_px(i as f64, w));
             pts.v_ceil.push(v_ceil[i] as f64);
@@ -388,15 +402,26 @@ pub(crate) fn is_valid(model: &Model, min_edge: f64) -> bool {
     }
 }
 
-/// Weighted chi-square of the boundary (distance residuals scaled by the
-/// inverse variance) of the polygon `poly` over the usable columns, with the
-/// number of columns used.
+/// Sum of squared boundary-angle residuals (radians²) of the polygon `poly`
+/// over the usable columns (ceiling and floor boundary each count where
+/// they lie on their side of the horizon), with the number of columns used.
 pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]]) -> (f64, usize) {
+    let (h, c) = (pts.camera_height, pts.ceiling_z);
     (0..pts.len())
         .into_par_iter()
         .filter(|&i| pts.w[i] > 0.0)
         .map(|i| match ray_hit(poly, yw.dir[i]) {
-            Some((t, _)) => ((pts.d[i] - t).powi(2) * pts.w[i], 1usize),
+            Some((t, _)) => {
+                let mut r = 0.0;
+                let (vf, vc) = (pts.v_floor[i], pts.v_ceil[i]);
+                if vf > 0.0 {
+                    r += ((h / t).atan() - vf).powi(2);
+                }
+                if vc < 0.0 {
+                    r += ((c / t).atan() + vc).powi(2);
+                }
+                (0.5 * r, 1usize)
+            }
             None => (f64::INFINITY, 1),
         })
         .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1))

@@ -184,8 +184,11 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
         let nf = n as f64;
         let evidence: f64 = chosen.iter().map(|p| -(p.prominence.max(1e-3) as f64).ln()).sum();
         let cost = nf * (chi2 / nf).max(floor2).ln()
-            + sel.complexity_per_corner * nf.ln() * model.walls.len() as f64
+            + sel.complexity_per_corner * nf.ln() * (poly.len() + k - model.walls.len()) as f64
             + sel.corner_weight * evidence;
+        if std::env::var("LF_DEBUG").is_ok() {
+            eprintln!("k {k} walls {} poly {} chi2/n {:.3e} cost {cost:.1} ev {evidence:.1}", model.walls.len(), poly.len(), chi2 / nf);
+        }
         if best.as_ref().is_none_or(|b| cost < b.0) {
             best = Some((cost, model, cols, chi2, n));
         }
@@ -305,7 +308,7 @@ mod debug_tmp {
         for f in list.split(',') {
             let p = parse3d_core::testdata::shared_data(&format!("layout/matterportlayout/label_cor_test/{f}")).unwrap();
             let gt = crate::formats::label_cor::read(&p).unwrap();
-            let out = render_1d_from_corners(&gt, 1024, 512, &Noise::clean()).unwrap();
+            let out = render_1d_from_corners(&gt, 1024, 512, &Noise::noisy(3)).unwrap();
             let fit = fit_1d(&out.bon, &out.cor, &Fit1dParams::default()).unwrap();
             let gl = Layout::from_corners(&gt, 1024, 512, 1.6).unwrap();
             eprintln!("{f}\n gt cols {:?}\n gt floor {:?}\n fit {:?}", gt.iter().step_by(2).map(|c| c[0]).collect::<Vec<_>>(), gl.floor_xy_m, fit);

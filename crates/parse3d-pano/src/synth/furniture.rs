@@ -31,16 +31,21 @@ pub(crate) fn place<R: Rng>(
         };
         // (width along the wall, depth into the room, height, gap to the wall)
         let (width, depth, height, gap) = match kind {
-            FurnitureKind::Bed => (rng.random_range(1.0..1.8), rng.random_range(1.9..2.1), rng.random_range(0.45..0.6), 0.0),
+            FurnitureKind::Bed => {
+                (rng.random_range(1.0..1.8), rng.random_range(1.9..2.1), rng.random_range(0.45..0.6), 0.0)
+            }
             FurnitureKind::Cabinet => {
                 (rng.random_range(0.6..1.4), rng.random_range(0.4..0.55), rng.random_range(0.7..1.1), 0.01)
             }
             FurnitureKind::Wardrobe => {
                 (rng.random_range(0.8..1.8), rng.random_range(0.5..0.62), rng.random_range(1.8..2.2), 0.01)
             }
-            FurnitureKind::Table => {
-                (rng.random_range(0.9..1.6), rng.random_range(0.6..0.9), rng.random_range(0.72..0.78), rng.random_range(0.0..0.4))
-            }
+            FurnitureKind::Table => (
+                rng.random_range(0.9..1.6),
+                rng.random_range(0.6..0.9),
+                rng.random_range(0.72..0.78),
+                rng.random_range(0.0..0.4),
+            ),
             FurnitureKind::Sofa => {
                 (rng.random_range(1.6..2.4), rng.random_range(0.8..0.95), rng.random_range(0.75..0.85), 0.05)
             }
@@ -49,15 +54,12 @@ pub(crate) fn place<R: Rng>(
         let Some(w) = walls.get(rng.random_range(0..walls.len())) else {
             break;
         };
-        if w.len < width + 0.2 {
+        if w.len <= width + 0.25 {
             continue;
         }
         let u = rng.random_range(0.1..w.len - width - 0.1);
         let at = |along: f64, out: f64| {
-            [
-                w.start[0] + w.dir[0] * along + w.normal[0] * out,
-                w.start[1] + w.dir[1] * along + w.normal[1] * out,
-            ]
+            [w.start[0] + w.dir[0] * along + w.normal[0] * out, w.start[1] + w.dir[1] * along + w.normal[1] * out]
         };
         let a = at(u, gap);
         let b = at(u + width, gap + depth);

@@ -133,7 +133,8 @@ fn mix(a: Rgb, b: Rgb, t: f32) -> Rgb {
 /// An integer hash (splitmix-style finaliser) of a seed and two lattice coordinates.
 #[inline]
 fn hash(seed: u32, x: i64, y: i64) -> u32 {
-    let mut h = (seed as u64) ^ (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (y as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
+    let mut h =
+        (seed as u64) ^ (x as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ (y as u64).wrapping_mul(0xC2B2_AE3D_27D4_EB4F);
     h ^= h >> 30;
     h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
     h ^= h >> 27;
@@ -228,7 +229,7 @@ impl Look {
                     };
                     (kind, width, centre - 0.5 * tall, (centre + 0.5 * tall).min(height - 0.2), 1.1)
                 };
-                if width < 0.3 || w.len < width + 0.4 {
+                if width < 0.3 || w.len <= width + 0.45 {
                     continue;
                 }
                 let u0 = rng.random_range(0.2..w.len - 0.2 - width);
@@ -281,9 +282,12 @@ impl Look {
             .boxes
             .iter()
             .map(|b| match b.kind {
-                FurnitureKind::Bed => {
-                    BoxLook { base: pick(rng, &FABRICS), top: lin([0.9, 0.9, 0.88]), trim: pick(rng, &WOODS), drawers: 0 }
-                }
+                FurnitureKind::Bed => BoxLook {
+                    base: pick(rng, &FABRICS),
+                    top: lin([0.9, 0.9, 0.88]),
+                    trim: pick(rng, &WOODS),
+                    drawers: 0,
+                },
                 FurnitureKind::Sofa => {
                     let c = pick(rng, &FABRICS);
                     BoxLook { base: c, top: scale(c, 1.1), trim: scale(c, 0.6), drawers: 0 }

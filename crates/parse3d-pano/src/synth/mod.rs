@@ -93,7 +93,8 @@ impl Default for SynthOptions {
 impl SynthOptions {
     /// Checks every option against the ranges documented on its field.
     pub fn validate(&self) -> Result<(), PanoError> {
-        let bad = |what: &str, detail: String| Err(PanoError::Core(CoreError::invalid(format!("synth {what}"), detail)));
+        let bad =
+            |what: &str, detail: String| Err(PanoError::Core(CoreError::invalid(format!("synth {what}"), detail)));
         if self.width < 16 || self.width > 16384 || self.width % 2 != 0 {
             return bad("width", format!("must be even and in [16, 16384], got {}", self.width));
         }

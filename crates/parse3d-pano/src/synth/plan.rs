@@ -149,7 +149,12 @@ pub fn is_manhattan(poly: &[[f64; 2]], tol: f64) -> bool {
 /// A random simple Manhattan polygon with exactly `walls` edges (even, ≥ 4),
 /// counter-clockwise, every edge at least `min_wall_m` long and every passage
 /// at least `min_wall_m` wide. Returns `None` when `attempts` tries failed.
-pub(crate) fn random_plan<R: Rng>(rng: &mut R, walls: usize, min_wall_m: f64, attempts: usize) -> Option<Vec<[f64; 2]>> {
+pub(crate) fn random_plan<R: Rng>(
+    rng: &mut R,
+    walls: usize,
+    min_wall_m: f64,
+    attempts: usize,
+) -> Option<Vec<[f64; 2]>> {
     let cuts = walls.saturating_sub(4) / 2;
     for _ in 0..attempts {
         // Bigger base rectangles leave room for more cuts.

@@ -32,9 +32,8 @@ pub(crate) fn render(
     let inv = 1.0 / (k * k) as f32;
     let mut image = Image::<u8>::new(width, height, 3);
     image.data_mut().par_chunks_mut(width * 3).enumerate().for_each(|(j, row)| {
-        let rows: [(f64, f64); 2] = std::array::from_fn(|r| {
-            parse3d_core::equirect::lat_from_py(j as f64 + offsets[r % k], height).sin_cos()
-        });
+        let rows: [(f64, f64); 2] =
+            std::array::from_fn(|r| parse3d_core::equirect::lat_from_py(j as f64 + offsets[r % k], height).sin_cos());
         for i in 0..width {
             let mut acc = [0.0f32; 3];
             for &(sb, cb) in &rows[..k] {

@@ -20,8 +20,9 @@ pub enum Surface {
     Floor,
     /// The ceiling plane `z = ceiling_z_m`.
     Ceiling,
-    /// Wall `i`, which runs from floor corner `i` to corner `i + 1` of the
-    /// room's internal (counter-clockwise) polygon.
+    /// Wall `k`, which runs from floor corner `k` to corner `k + 1` of
+    /// [`SynthRoom::floor_xy_m`](super::SynthRoom::floor_xy_m) (as returned by
+    /// [`SynthRoom::cast`](super::SynthRoom::cast)).
     Wall(usize),
     /// Face of furniture box `i` ([`SynthRoom::furniture`](super::SynthRoom::furniture)).
     Furniture(usize),
@@ -124,8 +125,11 @@ impl Scene {
                 let len = ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2)).sqrt();
                 let dir = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
                 let axis = usize::from(dir[0].abs() < dir[1].abs());
-                let (c, lo, hi) =
-                    if axis == 0 { (a[1], a[0].min(b[0]), a[0].max(b[0])) } else { (a[0], a[1].min(b[1]), a[1].max(b[1])) };
+                let (c, lo, hi) = if axis == 0 {
+                    (a[1], a[0].min(b[0]), a[0].max(b[0]))
+                } else {
+                    (a[0], a[1].min(b[1]), a[1].max(b[1]))
+                };
                 Wall {
                     start: a,
                     dir,

@@ -1,0 +1,14 @@
+"""parse3d_train: training and ONNX export of parse3d's own layout networks.
+
+Not part of the ``parse3d`` wheel's runtime: it needs PyTorch (``pip install "parse3d[train]"``, i.e. ``torch``
+and ``onnx``), which parse3d itself never does. Modules:
+
+- :mod:`parse3d_train.model`: the compact HorizonNet-style 1D network (model card in its docstring);
+- :mod:`parse3d_train.dataset`: training pairs from parse3d's synthetic-room generator (``parse3d synth-room``);
+- :mod:`parse3d_train.train`: the training loop (``python -m parse3d_train.train``);
+- :mod:`parse3d_train.export`: ONNX export with the ``layout-1d`` contract in the metadata;
+- :mod:`parse3d_train.standin`: stand-ins with the I/O of HorizonNet's and LayoutNet's own exports;
+- :mod:`parse3d_train.fixtures`: the tiny test models of ``crates/parse3d-infer/tests/fixtures`` (needs only ``onnx``).
+"""
+
+__all__ = ["dataset", "export", "fixtures", "model", "standin", "train"]

@@ -1,0 +1,114 @@
+"""Training pairs from parse3d's synthetic-room generator.
+
+:func:`generate` calls ``parse3d synth-room`` (the CLI of this repository) once per seed, writing
+``<seed>.png`` and ``<seed>.txt`` (label_cor) into a folder; :class:`SynthRooms` reads them back as tensors with
+HorizonNet-style targets:
+
+- ``boundary`` ``[2, W]``: for each column the ceiling and floor boundary of the room polygon, in radians,
+  positive downward (CONVENTIONS.md, "HorizonNet bon"), obtained by casting the column's ray against the floor
+  polygon recovered from the label_cor corners;
+- ``corner`` ``[1, W]``: ``0.96 ** d`` with ``d`` the circular pixel distance to the nearest corner column, as
+  HorizonNet's ``y_cor``.
+
+Only numpy is needed to build the targets; :class:`SynthRooms` needs PyTorch.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+from typing import List, Optional, Sequence, Tuple
+
+import numpy as np
+
+
+def generate(out_dir: str, seeds: Sequence[int], parse3d: str = "parse3d", width: int = 1024,
+             extra_args: Sequence[str] = ("--min-walls", "4", "--max-walls", "10")) -> List[str]:
+    """Renders one synthetic room per seed with ``parse3d synth-room``; returns the panorama paths."""
+    os.makedirs(out_dir, exist_ok=True)
+    paths = []
+    for seed in seeds:
+        png = os.path.join(out_dir, f"{seed:06d}.png")
+        txt = os.path.join(out_dir, f"{seed:06d}.txt")
+        if not (os.path.exists(png) and os.path.exists(txt)):
+            cmd = [parse3d, "synth-room", "--seed", str(seed), "--width", str(width), "-o", png, "--label", txt]
+            subprocess.run(cmd + list(extra_args), check=True)
+        paths.append(png)
+    return paths
+
+
+def read_label_cor(path: str) -> np.ndarray:
+    """``[2N, 2]`` pixel corners (ceiling/floor alternating), as in the label_cor format."""
+    pts = np.loadtxt(path, dtype=np.float64, ndmin=2)
+    if pts.shape[1] != 2 or len(pts) < 8 or len(pts) % 2:
+        raise ValueError(f"{path}: expected an even number (>= 8) of 'x y' lines, found shape {pts.shape}")
+    return pts
+
+
+def targets_from_corners(corners: np.ndarray, width: int, height: int) -> Tuple[np.ndarray, np.ndarray]:
+    """HorizonNet targets ``(bon [2, W], cor [1, W])`` for label_cor ``corners`` on a ``width x height`` panorama."""
+    lon = ((corners[:, 0] + 0.5) / width - 0.5) * 2 * math.pi
+    lat = (0.5 - (corners[:, 1] + 0.5) / height) * math.pi
+    floor_lat, floor_lon = lat[1::2], lon[1::2]
+    ceil_lat = lat[0::2]
+    if np.any(floor_lat >= 0) or np.any(ceil_lat <= 0):
+        raise ValueError("ceiling corners must lie above and floor corners below the horizon")
+    cam_h = 1.0
+    dist = cam_h / np.tan(-floor_lat)
+    xy = np.stack([dist * np.sin(floor_lon), dist * np.cos(floor_lon)], axis=1)
+    ceil_z = float(np.median(dist * np.tan(ceil_lat)))
+    cols = np.arange(width)
+    col_lon = ((cols + 0.5) / width - 0.5) * 2 * math.pi
+    rays = np.stack([np.sin(col_lon), np.cos(col_lon)], axis=1)
+    a, b = xy, np.roll(xy, -1, axis=0)
+    e = b - a
+    # Ray t*r hits segment a + s*e: solve [r, -e] [t, s]^T = a.
+    det = rays[:, None, 0] * (-e[None, :, 1]) - rays[:, None, 1] * (-e[None, :, 0])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (a[None, :, 0] * (-e[None, :, 1]) - a[None, :, 1] * (-e[None, :, 0])) / det
+        s = (rays[:, None, 0] * a[None, :, 1] - rays[:, None, 1] * a[None, :, 0]) / det
+    hit = (np.abs(det) > 1e-12) & (t > 1e-9) & (s >= -1e-9) & (s <= 1 + 1e-9)
+    t = np.where(hit, t, np.inf).min(axis=1)
+    if not np.all(np.isfinite(t)):
+        raise ValueError("the floor polygon does not enclose the camera")
+    bon = np.stack([-np.arctan2(ceil_z, t), np.arctan2(cam_h, t)]).astype(np.float32)
+    cx = corners[0::2, 0]
+    d = np.abs(cols[:, None] - cx[None, :])
+    d = np.minimum(d, width - d).min(axis=1)
+    cor = (0.96 ** d).astype(np.float32)[None]
+    return bon, cor
+
+
+class SynthRooms:
+    """A PyTorch dataset over a folder written by :func:`generate` (random horizontal rotations and flips as
+    augmentation when ``augment``)."""
+
+    def __init__(self, folder: str, augment: bool = True, seed: Optional[int] = None) -> None:
+        self.items = sorted(
+            os.path.join(folder, f[:-4]) for f in os.listdir(folder)
+            if f.endswith(".png") and os.path.exists(os.path.join(folder, f[:-4] + ".txt"))
+        )
+        if not self.items:
+            raise ValueError(f"{folder}: no <name>.png with <name>.txt pairs (run parse3d_train.dataset.generate)")
+        self.augment = augment
+        self.rng = np.random.default_rng(seed)
+
+    def __len__(self) -> int:
+        return len(self.items)
+
+    def __getitem__(self, i: int):
+        import torch
+        from PIL import Image
+
+        base = self.items[i]
+        img = np.asarray(Image.open(base + ".png").convert("RGB"), dtype=np.float32) / 255.0
+        h, w = img.shape[:2]
+        bon, cor = targets_from_corners(read_label_cor(base + ".txt"), w, h)
+        if self.augment:
+            shift = int(self.rng.integers(w))
+            img, bon, cor = np.roll(img, shift, axis=1), np.roll(bon, shift, axis=1), np.roll(cor, shift, axis=1)
+            if self.rng.random() < 0.5:
+                img, bon, cor = img[:, ::-1], bon[:, ::-1], cor[:, ::-1]
+        x = torch.from_numpy(np.ascontiguousarray(img.transpose(2, 0, 1)))
+        return x, torch.from_numpy(np.ascontiguousarray(bon)), torch.from_numpy(np.ascontiguousarray(cor))

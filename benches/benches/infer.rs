@@ -28,7 +28,9 @@ fn bench(c: &mut Criterion) {
         b.iter(|| resize(black_box(&small), 1024, 512, Wrap::Horizontal).expect("resize"))
     });
     let mut planar = Vec::new();
-    c.bench_function("to_planar 1024x512x3", |b| b.iter(|| to_planar(&[black_box(&net)], &mut planar).expect("planar")));
+    c.bench_function("to_planar 1024x512x3", |b| {
+        b.iter(|| to_planar(&[black_box(&net)], &mut planar).expect("planar"))
+    });
     c.bench_function("flip_horizontal 1024x512x3", |b| b.iter(|| flip_horizontal(black_box(&net))));
 
     let fixture = Path::new(env!("CARGO_MANIFEST_DIR")).join("../crates/parse3d-infer/tests/fixtures/layout1d.onnx");

@@ -3,25 +3,24 @@
 use std::path::Path;
 use std::process::Command;
 
-/// A box surface of `n` points on a regular lattice (deterministic).
-fn box_points(n_side: usize) -> Vec<[f32; 3]> {
-    let mut pts = Vec::new();
+/// `n` pseudo-random points on the surface of a 1 x 0.7 x 0.4 box (a fixed
+/// LCG, so the cloud has no lattice that ICP could alias to).
+fn box_points(n: usize) -> Vec<[f32; 3]> {
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
     let size = [1.0f32, 0.7, 0.4];
-    for axis in 0..3 {
-        for side in [0.0f32, 1.0] {
-            for i in 0..n_side {
-                for j in 0..n_side {
-                    let mut p = [0.0; 3];
-                    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-                    p[axis] = side * size[axis];
-                    p[u] = (i as f32 + 0.5) / n_side as f32 * size[u];
-                    p[v] = (j as f32 + 0.5) / n_side as f32 * size[v];
-                    pts.push(p);
-                }
-            }
-        }
-    }
-    pts
+    (0..n)
+        .map(|_| {
+            let face = (next() * 6.0) as usize % 6;
+            let axis = face / 2;
+            let mut p = [next() * size[0], next() * size[1], next() * size[2]];
+            p[axis] = if face % 2 == 0 { 0.0 } else { size[axis] };
+            p
+        })
+        .collect()
 }
 
 fn write_xyz(path: &Path, pts: &[[f32; 3]]) {
@@ -36,7 +35,7 @@ fn parse3d(args: &[&str]) -> std::process::Output {
 #[test]
 fn recovers_a_translation_in_every_mode_as_json() {
     let dir = tempfile::tempdir().unwrap();
-    let dst = box_points(30);
+    let dst = box_points(6000);
     let src: Vec<[f32; 3]> = dst.iter().map(|p| [p[0] - 0.01, p[1] + 0.02, p[2] - 0.005]).collect();
     let (s, d) = (dir.path().join("src.xyz"), dir.path().join("dst.xyz"));
     write_xyz(&s, &src);
@@ -72,7 +71,7 @@ fn recovers_a_translation_in_every_mode_as_json() {
 #[test]
 fn too_few_correspondences_is_a_one_line_error() {
     let dir = tempfile::tempdir().unwrap();
-    let dst = box_points(10);
+    let dst = box_points(600);
     let src: Vec<[f32; 3]> = dst.iter().map(|p| [p[0] + 10.0, p[1], p[2]]).collect();
     let (s, d) = (dir.path().join("src.xyz"), dir.path().join("dst.xyz"));
     write_xyz(&s, &src);
@@ -88,12 +87,12 @@ fn too_few_correspondences_is_a_one_line_error() {
 fn missing_file_and_bad_distance_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path().join("dst.xyz");
-    write_xyz(&d, &box_points(5));
+    write_xyz(&d, &box_points(100));
     let missing = dir.path().join("missing.ply");
     let out = parse3d(&["icp", missing.to_str().unwrap(), d.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.ply"));
-    let out = parse3d(&["icp", d.to_str().unwrap(), d.to_str().unwrap(), "--max-distance", "-1"]);
+    let out = parse3d(&["icp", d.to_str().unwrap(), d.to_str().unwrap(), "--max-distance=-1"]);
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("max correspondence distance"));
 }

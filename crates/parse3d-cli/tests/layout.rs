@@ -36,7 +36,13 @@ fn write_pano(path: &Path, w: usize, h: usize) {
     let mut data = vec![0u8; w * h * 3];
     for y in 0..h {
         for x in 0..w {
-            let v = if y < h / 3 { 200 } else if y > 2 * h / 3 { 60 } else { 120 + (x * 50 / w) as u8 };
+            let v = if y < h / 3 {
+                200
+            } else if y > 2 * h / 3 {
+                60
+            } else {
+                120 + (x * 50 / w) as u8
+            };
             data[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&[v, v, v]);
         }
     }
@@ -163,7 +169,15 @@ fn missing_runtime_and_missing_model_say_what_to_do() {
 
     let pano = dir.path().join("p.png");
     write_pano(&pano, 64, 32);
-    let o = bin().current_dir(dir.path()).env("PARSE3D_MODELS", dir.path()).arg("layout").arg(&pano).arg("-o").arg(dir.path().join("o")).output().unwrap();
+    let o = bin()
+        .current_dir(dir.path())
+        .env("PARSE3D_MODELS", dir.path())
+        .arg("layout")
+        .arg(&pano)
+        .arg("-o")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("not shipped yet") && err.contains("--model"), "{err}");

@@ -638,7 +638,8 @@ pub fn finish_outputs(
             detail: "missing from the run's outputs".into(),
         })?;
         let t = raw.swap_remove(pos);
-        let bad = |detail: String| InferError::BadOutput { model: model.to_path_buf(), output: ob.name.clone(), detail };
+        let bad =
+            |detail: String| InferError::BadOutput { model: model.to_path_buf(), output: ob.name.clone(), detail };
         if t.shape != ob.shape {
             return Err(bad(format!("expected shape {:?} for {}, found {:?}", ob.shape, ob.role, t.shape)));
         }
@@ -715,7 +716,8 @@ mod tests {
 
     #[test]
     fn horizonnet_names_bind_without_metadata() {
-        let m = info(vec![t("input", &[-1, 3, 512, 1024])], vec![t("bon", &[-1, 2, 1024]), t("cor", &[-1, 1, 1024])], &[]);
+        let m =
+            info(vec![t("input", &[-1, 3, 512, 1024])], vec![t("bon", &[-1, 2, 1024]), t("cor", &[-1, 1, 1024])], &[]);
         let b = resolve(&m, &Overrides::default()).unwrap();
         assert_eq!(b.kind, ContractKind::Layout1d);
         assert_eq!(b.contract_source, Source::Default);

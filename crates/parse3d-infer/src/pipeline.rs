@@ -34,10 +34,10 @@ use parse3d_pano::align::{AlignParams, Alignment, align};
 use parse3d_pano::linemap::{LineMapParams, line_map};
 use parse3d_pano::lines::detect_segments;
 
+use crate::InferError;
 use crate::contract::{self, Binding, ContractKind, Outputs, Overrides};
 use crate::preprocess::{Wrap, check_equirect, flip_last_axis, resize, to_planar};
 use crate::session::{Model, OutputTensor, SessionOptions};
-use crate::InferError;
 
 /// The bundled model's path inside the repository or an installation.
 pub const BUNDLED_MODEL: &str = "assets/models/layout-1d.onnx";
@@ -161,7 +161,9 @@ impl LayoutModel {
         let (h, w) = (self.binding.height(), self.binding.width());
         let wrap = if self.binding.kind.is_panorama() { Wrap::Horizontal } else { Wrap::None };
         if rgb.channels() != 3 {
-            return Err(parse3d_core::CoreError::shape("image", "3 channels (RGB)", format!("{}", rgb.channels())).into());
+            return Err(
+                parse3d_core::CoreError::shape("image", "3 channels (RGB)", format!("{}", rgb.channels())).into()
+            );
         }
         rgb.check_finite("image")?;
         let img = resize(rgb, w, h, wrap)?;

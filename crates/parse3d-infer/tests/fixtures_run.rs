@@ -70,14 +70,17 @@ fn layout2d_outputs_equal_python_onnxruntime() {
     if !have_runtime() {
         return;
     }
-    let mut model = Model::load(&fixture("layout2d.onnx"), &SessionOptions { threads: Some(1), ..Default::default() })
-        .unwrap();
+    let mut model =
+        Model::load(&fixture("layout2d.onnx"), &SessionOptions { threads: Some(1), ..Default::default() }).unwrap();
     let x = known_input(6, 512, 1024);
     let out = model.run(&[("image", &[1, 6, 512, 1024], &x)]).unwrap();
     for t in &out {
         let c = t.shape[1];
         let row0: Vec<f32> = (0..c).flat_map(|k| t.data[k * 512 * 1024..k * 512 * 1024 + 1024].to_vec()).collect();
-        let col0: Vec<f32> = (0..c).flat_map(|k| (0..512).map(move |y| (k, y))).map(|(k, y)| t.data[k * 512 * 1024 + y * 1024]).collect();
+        let col0: Vec<f32> = (0..c)
+            .flat_map(|k| (0..512).map(move |y| (k, y)))
+            .map(|(k, y)| t.data[k * 512 * 1024 + y * 1024])
+            .collect();
         for (part, got) in [("row0", row0), ("col0", col0)] {
             let e = read_npy(&fixture(&format!("layout2d.expected_{}_{part}.npy", t.name))).unwrap();
             let d = max_abs_diff(&got, &e.data);
@@ -125,8 +128,8 @@ fn wrong_shape_is_refused_naming_both_shapes() {
     if !have_runtime() {
         return;
     }
-    let err = LayoutModel::load(&fixture("wrong_shape.onnx"), &SessionOptions::default(), &Overrides::default())
-        .unwrap_err();
+    let err =
+        LayoutModel::load(&fixture("wrong_shape.onnx"), &SessionOptions::default(), &Overrides::default()).unwrap_err();
     let msg = err.to_string();
     assert!(matches!(err, InferError::ContractMismatch { .. }), "{msg}");
     assert!(msg.contains("wrong_shape.onnx") && msg.contains("layout-1d"), "{msg}");
@@ -188,8 +191,8 @@ fn flip_tta_of_a_symmetric_input_matches_the_plain_run() {
     if !have_runtime() {
         return;
     }
-    let mut m = LayoutModel::load(&fixture("layout1d.onnx"), &SessionOptions::default(), &Overrides::default())
-        .unwrap();
+    let mut m =
+        LayoutModel::load(&fixture("layout1d.onnx"), &SessionOptions::default(), &Overrides::default()).unwrap();
     // A left-right symmetric panorama: the mirrored run sees the same image.
     let (w, h) = (1024, 512);
     let mut data = vec![0f32; w * h * 3];
@@ -223,8 +226,8 @@ fn perspective_model_runs_at_its_own_size_and_refuses_flip() {
     if !have_runtime() {
         return;
     }
-    let mut m = LayoutModel::load(&fixture("perspective.onnx"), &SessionOptions::default(), &Overrides::default())
-        .unwrap();
+    let mut m =
+        LayoutModel::load(&fixture("perspective.onnx"), &SessionOptions::default(), &Overrides::default()).unwrap();
     assert_eq!(m.binding().input_shape, [1, 3, 512, 512]);
     let img = Image::from_vec(640, 480, 3, vec![0.25f32; 640 * 480 * 3]).unwrap();
     let p = m.predict(&img, None, false).unwrap();

@@ -117,7 +117,16 @@ pub fn bilinear_equirect<T: Sample>(img: &Image<T>, px: f64, py: f64, out: &mut 
     }
     let x0f = px.floor();
     let fx = (px - x0f) as f32;
-    let x0 = (x0f as i64).rem_euclid(w as i64) as usize;
+    // Coordinates from the projections lie within one turn; avoid the integer division then.
+    let x0 = x0f as i64;
+    let wi = w as i64;
+    let x0 = if (0..wi).contains(&x0) {
+        x0
+    } else if (-wi..0).contains(&x0) {
+        x0 + wi
+    } else {
+        x0.rem_euclid(wi)
+    } as usize;
     let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
     let (y0, y1, fy) = clamped_axis(py, h);
     let data = img.data();
@@ -161,30 +170,24 @@ pub fn bilinear_clamped<T: Sample>(img: &Image<T>, x: f64, y: f64, out: &mut [T]
 }
 
 /// `atan2(y, x)` by a minimax polynomial (Cephes' `atanf`), accurate to
-/// about 2e-7 rad: 1e-4 pixel on a 4096-wide panorama, about four times
-/// faster than `f64::atan2`. Returns 0 for `(0, 0)`.
+/// about 2e-7 rad (1e-4 pixel on a 4096-wide panorama) with one division and
+/// no branches, several times faster than `f64::atan2`. Returns 0 for `(0, 0)`.
 #[inline(always)]
 pub(crate) fn fast_atan2(y: f64, x: f64) -> f64 {
-    let ax = x.abs();
-    let ay = y.abs();
-    let (num, den, swap) = if ay > ax { (ax, ay, true) } else { (ay, ax, false) };
-    if den == 0.0 {
-        return 0.0;
-    }
-    // t in [0, 1]; reduce further to [0, tan(π/8)].
-    let t = num / den;
-    let (t, base) = if t > 0.414_213_562_373_095 { ((t - 1.0) / (t + 1.0), FRAC_PI_4) } else { (t, 0.0) };
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mn, mx) = (ax.min(ay), ax.max(ay));
+    // Reduce min/max in [0, 1] to [0, tan(π/8)] with atan(t) = π/4 + atan((t − 1)/(t + 1)).
+    let big = mn > 0.414_213_562_373_095 * mx;
+    let num = if big { mn - mx } else { mn };
+    let den = if big { mn + mx } else { mx };
+    let t = num / den.max(f64::MIN_POSITIVE);
     let z = t * t;
     let p =
         (((8.053_744_495_38e-2 * z - 1.387_768_560_32e-1) * z + 1.997_771_064_78e-1) * z - 3.333_294_915_39e-1) * z * t
             + t;
-    let mut a = base + p;
-    if swap {
-        a = FRAC_PI_2 - a;
-    }
-    if x < 0.0 {
-        a = PI - a;
-    }
+    let a = if big { FRAC_PI_4 + p } else { p };
+    let a = if ay > ax { FRAC_PI_2 - a } else { a };
+    let a = if x < 0.0 { PI - a } else { a };
     if y < 0.0 { -a } else { a }
 }
 

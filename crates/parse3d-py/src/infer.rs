@@ -11,9 +11,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use parse3d_core::Image;
+use parse3d_infer::SessionOptions;
 use parse3d_infer::contract::{Activation, ContractKind, Overrides, parse_output_map};
 use parse3d_infer::pipeline::{self, LayoutModel as Inner, PipelineOptions};
-use parse3d_infer::SessionOptions;
 use parse3d_layout::fit::FitMode;
 use parse3d_layout::formats::layout_json;
 
@@ -79,12 +79,17 @@ impl LayoutModel {
         let overrides = Overrides {
             contract: contract.map(ContractKind::parse).transpose().map_err(infer_err)?,
             input: input_name,
-            outputs: outputs.map(|t| parse_output_map("outputs", t)).transpose().map_err(infer_err)?.unwrap_or_default(),
+            outputs: outputs
+                .map(|t| parse_output_map("outputs", t))
+                .transpose()
+                .map_err(infer_err)?
+                .unwrap_or_default(),
             activation: logits.map(|l| if l { Activation::Logits } else { Activation::Probabilities }),
         };
         let mode = mode.parse::<FitMode>().map_err(|e| PyValueError::new_err(e.to_string()))?;
-        let options =
-            PipelineOptions { align, flip_tta, ..PipelineOptions::default() }.with_room(camera_height, mode).map_err(infer_err)?;
+        let options = PipelineOptions { align, flip_tta, ..PipelineOptions::default() }
+            .with_room(camera_height, mode)
+            .map_err(infer_err)?;
         let path = match path {
             Some(p) => p,
             None => pipeline::bundled_model().map_err(infer_err)?,

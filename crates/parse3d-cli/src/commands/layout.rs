@@ -126,7 +126,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let progress = |o: &pipeline::FileOutcome| {
         if let Err(e) = &o.result {
-            bar.println(format!("parse3d: {}: {e}", o.input.display()));
+            bar.suspend(|| eprintln!("parse3d: {}: {e}", o.input.display()));
         }
         bar.set_message(o.name.clone());
         bar.inc(1);
@@ -134,7 +134,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let outcomes = pipeline::run_batch(&model, &overrides, &inputs, &options, workers, threads, &write, &progress)?;
     bar.finish_and_clear();
     let failed = outcomes.iter().filter(|o| o.result.is_err()).count();
-    eprintln!("parse3d: {} of {} images done, written to {}", outcomes.len() - failed, outcomes.len(), out_dir.display());
+    eprintln!(
+        "parse3d: {} of {} images done, written to {}",
+        outcomes.len() - failed,
+        outcomes.len(),
+        out_dir.display()
+    );
     if failed > 0 {
         bail!("{failed} of {} images failed (see the messages above)", outcomes.len());
     }

@@ -7,6 +7,7 @@
 
 use std::f64::consts::{PI, TAU};
 
+
 use rayon::prelude::*;
 
 use super::geometry::{contains_origin, dir_from_lon, is_simple, ray_hit, rotate};
@@ -111,84 +112,57 @@ impl ColumnPoints {
 }
 
 /// Estimates the Manhattan yaw (the angle of one wall direction, in
-/// `(−π/4, π/4]`) from local principal directions of the boundary points:
-/// sliding windows vote with weight `anisotropy² · spread · reliability` into
-/// a histogram of `4θ`, refined by a circular mean around its peak.
+/// `(−π/4, π/4]`) from the boundary points: for each candidate yaw the
+/// points are turned into the candidate frame and binned (soft binning) along
+/// both axes; points on walls parallel to the axes pile up in few bins, so the
+/// yaw maximising the sum of squared bin weights wins. A coarse grid is
+/// refined twice around its best value.
 pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
-    let n = pts.len();
-    let hw = (n / 128).max(2);
-    let votes: Vec<(f64, f64)> = (0..n)
-        .into_par_iter()
-        .filter_map(|c| {
-            let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
-            let mut wmin = f64::MAX;
-            for k in 0..=2 * hw {
-                let i = (c + n + k - hw) % n;
-                if pts.w[i] <= 0.0 {
-                    return None;
-                }
-                let p = pts.point(i);
-                sx += p[0];
-                sy += p[1];
-                wmin = wmin.min(pts.w[i]);
-            }
-            let m = (2 * hw + 1) as f64;
-            let (mx, my) = (sx / m, sy / m);
-            let (mut cxx, mut cxy, mut cyy) = (0.0, 0.0, 0.0);
-            for k in 0..=2 * hw {
-                let p = pts.point((c + n + k - hw) % n);
-                let (dx, dy) = (p[0] - mx, p[1] - my);
-                cxx += dx * dx;
-                cxy += dx * dy;
-                cyy += dy * dy;
-                sw += 1.0;
-            }
-            let (cxx, cxy, cyy) = (cxx / sw, cxy / sw, cyy / sw);
-            let tr = cxx + cyy;
-            let disc = ((cxx - cyy).powi(2) + 4.0 * cxy * cxy).sqrt();
-            let (l1, l2) = (0.5 * (tr + disc), 0.5 * (tr - disc));
-            if l1 <= 0.0 {
-                return None;
-            }
-            let aniso = (l1 - l2) / (l1 + l2);
-            let theta = 0.5 * (2.0 * cxy).atan2(cxx - cyy);
-            let weight = aniso.powi(8) * l1 * wmin;
-            (weight.is_finite() && weight > 0.0).then(|| ((4.0 * theta).rem_euclid(TAU), weight))
-        })
-        .collect();
-    if votes.is_empty() {
+    let mut ds: Vec<f64> = (0..pts.len()).filter(|&i| pts.w[i] > 0.0).map(|i| pts.d[i]).collect();
+    if ds.len() < 8 {
         return None;
     }
-    const BINS: usize = 72;
-    let mut hist = [0.0f64; BINS];
-    for &(a, w) in &votes {
-        hist[((a / TAU * BINS as f64) as usize).min(BINS - 1)] += w;
-    }
-    let smooth = |b: usize| -> f64 {
-        [(-2i64, 1.0), (-1, 2.0), (0, 3.0), (1, 2.0), (2, 1.0)]
-            .iter()
-            .map(|&(o, k)| k * hist[(b as i64 + o).rem_euclid(BINS as i64) as usize])
-            .sum()
-    };
-    let peak = (0..BINS).max_by(|&a, &b| smooth(a).total_cmp(&smooth(b)))?;
-    let mut center = (peak as f64 + 0.5) / BINS as f64 * TAU;
-    // Circular means over shrinking windows around the histogram peak.
-    for half_width_deg in [20.0f64, 6.0, 2.0] {
-        let (mut cs, mut sn) = (0.0, 0.0);
-        for &(a, w) in &votes {
-            let diff = (a - center + PI).rem_euclid(TAU) - PI;
-            if diff.abs() < half_width_deg.to_radians() {
-                cs += w * a.cos();
-                sn += w * a.sin();
+    let mid = ds.len() / 2;
+    ds.select_nth_unstable_by(mid, f64::total_cmp);
+    let median_d = ds[mid];
+    let reach = 4.0 * median_d;
+    let mut ws: Vec<f64> = (0..pts.len()).filter(|&i| pts.w[i] > 0.0).map(|i| pts.w[i]).collect();
+    ws.select_nth_unstable_by(mid, f64::total_cmp);
+    let median_w = ws[mid];
+    let points: Vec<([f64; 2], f64)> = (0..pts.len())
+        .filter(|&i| pts.w[i] > 0.0 && pts.d[i] < reach)
+        .map(|i| (pts.point(i), (pts.w[i] / median_w).min(1.0)))
+        .collect();
+    let bin = 0.01 * median_d;
+    let nbins = (2.0 * reach / bin).ceil() as usize + 2;
+    let score = |yaw: f64| -> f64 {
+        let (s, c) = (-yaw).sin_cos();
+        let mut hist = vec![0.0f64; 2 * nbins];
+        for &(p, w) in &points {
+            let q = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
+            for a in 0..2 {
+                let x = (q[a] + reach) / bin;
+                let b0 = x.floor();
+                let f = x - b0;
+                let b0 = (b0.max(0.0) as usize).min(nbins - 2);
+                hist[a * nbins + b0] += w * (1.0 - f);
+                hist[a * nbins + b0 + 1] += w * f;
             }
         }
-        if cs == 0.0 && sn == 0.0 {
-            break;
-        }
-        center = sn.atan2(cs);
-    }
-    let mean4 = center;
-    let mut yaw = mean4 / 4.0;
+        hist.iter().map(|h| h * h).sum()
+    };
+    let search = |center: f64, half: f64, steps: usize| -> f64 {
+        (0..=steps)
+            .into_par_iter()
+            .map(|k| center - half + 2.0 * half * k as f64 / steps as f64)
+            .map(|y| (score(y), y))
+            .reduce(|| (f64::MIN, center), |a, b| if b.0 > a.0 { b } else { a })
+            .1
+    };
+    let coarse = search(0.0, PI / 4.0, 45);
+    let fine = search(coarse, 2f64.to_radians(), 16);
+    let mut yaw = search(fine, 0.25f64.to_radians(), 20);
+    yaw = (yaw + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0;
     if yaw <= -PI / 4.0 {
         yaw += PI / 2.0;
     }
@@ -404,8 +378,9 @@ pub(crate) fn is_valid(model: &Model, min_edge: f64) -> bool {
 
 /// Sum of squared boundary-angle residuals (radians²) of the polygon `poly`
 /// over the usable columns (ceiling and floor boundary each count where
-/// they lie on their side of the horizon), with the number of columns used.
-pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]]) -> (f64, usize) {
+/// they lie on their side of the horizon), each column's term truncated at
+/// `cap2` (outlier columns), with the number of columns used.
+pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], cap2: f64) -> (f64, usize) {
     let (h, c) = (pts.camera_height, pts.ceiling_z);
     (0..pts.len())
         .into_par_iter()
@@ -420,7 +395,7 @@ pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]]) -
                 if vc < 0.0 {
                     r += ((c / t).atan() + vc).powi(2);
                 }
-                (0.5 * r, 1usize)
+                ((0.5 * r).min(cap2), 1usize)
             }
             None => (f64::INFINITY, 1),
         })

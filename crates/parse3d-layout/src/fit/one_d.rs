@@ -105,6 +105,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
     let skip = 1.5 * std::f64::consts::TAU / w as f64;
     let jump_tol = params.jump_tolerance * min_dist as f64 * std::f64::consts::TAU / w as f64;
     let min_edge = 1e-3 * params.camera_height_m;
+    let cap2 = params.selection.outlier_rad.powi(2);
 
     let mut peaks = find_peaks(cor, min_dist, params.peaks.min_prominence);
     peaks.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
@@ -135,7 +136,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
                 return;
             }
             if let Some((poly, _)) = assemble(&m) {
-                let (chi2, n) = boundary_chi2(&pts, &yw, &poly);
+                let (chi2, n) = boundary_chi2(&pts, &yw, &poly, cap2);
                 if best.as_ref().is_none_or(|b| chi2 < b.2) {
                     best = Some((m, cols, chi2, n));
                 }
@@ -177,7 +178,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
         }
         refine(&pts, &yw, &mut model, params.refine_iterations, skip, min_edge);
         let Some((poly, _)) = assemble(&model) else { continue };
-        let (chi2, n) = boundary_chi2(&pts, &yw, &poly);
+        let (chi2, n) = boundary_chi2(&pts, &yw, &poly, cap2);
         if !chi2.is_finite() || n == 0 {
             continue;
         }
@@ -186,9 +187,6 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
         let cost = nf * (chi2 / nf).max(floor2).ln()
             + sel.complexity_per_corner * nf.ln() * (poly.len() + k - model.walls.len()) as f64
             + sel.corner_weight * evidence;
-        if std::env::var("LF_DEBUG").is_ok() {
-            eprintln!("k {k} walls {} poly {} chi2/n {:.3e} cost {cost:.1} ev {evidence:.1}", model.walls.len(), poly.len(), chi2 / nf);
-        }
         if best.as_ref().is_none_or(|b| cost < b.0) {
             best = Some((cost, model, cols, chi2, n));
         }
@@ -296,26 +294,5 @@ mod tests {
         assert!(check_1d_shapes(&[3, 1024], &[1024]).is_err());
         assert!(check_1d_shapes(&[2, 1024], &[1, 512]).is_err());
         assert_eq!(check_1d_shapes(&[2, 1024], &[1, 1024]).unwrap(), 1024);
-    }
-}
-#[cfg(test)]
-mod debug_tmp {
-    use super::*;
-    use crate::synth_outputs::{Noise, render_1d_from_corners};
-    #[test]
-    fn debug_rooms() {
-        let Ok(list) = std::env::var("LF_DEBUG") else { return };
-        for f in list.split(',') {
-            let p = parse3d_core::testdata::shared_data(&format!("layout/matterportlayout/label_cor_test/{f}")).unwrap();
-            let gt = crate::formats::label_cor::read(&p).unwrap();
-            let out = render_1d_from_corners(&gt, 1024, 512, &Noise::noisy(3)).unwrap();
-            let fit = fit_1d(&out.bon, &out.cor, &Fit1dParams::default()).unwrap();
-            let gl = Layout::from_corners(&gt, 1024, 512, 1.6).unwrap();
-            eprintln!("{f}\n gt cols {:?}\n gt floor {:?}\n fit {:?}", gt.iter().step_by(2).map(|c| c[0]).collect::<Vec<_>>(), gl.floor_xy_m, fit);
-            let pk = find_peaks(&out.cor, 20, 0.03);
-            eprintln!(" peaks {:?}", pk.iter().map(|p| (p.column, p.prominence)).collect::<Vec<_>>());
-            let u = (0..1024).step_by(32).map(|i| format!("{:.2}/{:.2}", out.bon[i], out.bon[1024+i])).collect::<Vec<_>>();
-            eprintln!(" bon {:?}", u);
-        }
     }
 }

@@ -67,11 +67,14 @@ pub struct SelectionParams {
     /// Boundary noise floor in radians, so that exact (synthetic) outputs do
     /// not make the boundary term unbounded.
     pub boundary_noise_floor_rad: f64,
+    /// Boundary residuals beyond this (radians) count as outliers: a column's
+    /// squared residual is truncated there.
+    pub outlier_rad: f64,
 }
 
 impl Default for SelectionParams {
     fn default() -> Self {
-        Self { complexity_per_corner: 2.0, corner_weight: 4.0, boundary_noise_floor_rad: 0.002 }
+        Self { complexity_per_corner: 2.0, corner_weight: 4.0, boundary_noise_floor_rad: 0.002, outlier_rad: 0.05 }
     }
 }
 
@@ -139,8 +142,9 @@ impl Fit1dParams {
             return Err(bad("corner_margin", format!("must lie in [0, 1), got {}", self.corner_margin)));
         }
         let s = &self.selection;
-        if ![s.complexity_per_corner, s.corner_weight, s.boundary_noise_floor_rad].iter().all(|v| v.is_finite() && *v >= 0.0)
+        if ![s.complexity_per_corner, s.corner_weight, s.boundary_noise_floor_rad, s.outlier_rad].iter().all(|v| v.is_finite() && *v >= 0.0)
             || s.boundary_noise_floor_rad <= 0.0
+            || s.outlier_rad <= 0.0
         {
             return Err(bad("selection", "weights must be finite and >= 0, the noise floor > 0".into()));
         }

@@ -21,9 +21,8 @@ const W: usize = 1024;
 const H: usize = 512;
 
 fn sorted_txt(dir: &Path) -> Vec<std::path::PathBuf> {
-    let mut v: Vec<_> = std::fs::read_dir(dir)
-        .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
-        .unwrap_or_default();
+    let mut v: Vec<_> =
+        std::fs::read_dir(dir).map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect()).unwrap_or_default();
     v.retain(|p: &std::path::PathBuf| p.extension().is_some_and(|e| e == "txt"));
     v.sort();
     v

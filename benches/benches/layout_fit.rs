@@ -32,7 +32,8 @@ fn corners() -> Vec<[f64; 2]> {
             }
         }
     }
-    let room = Layout::new(vec![[-2.0, -1.0], [-2.0, 3.0], [0.5, 3.0], [0.5, 1.5], [3.0, 1.5], [3.0, -1.0]], 1.6, 1.1).unwrap();
+    let room = Layout::new(vec![[-2.0, -1.0], [-2.0, 3.0], [0.5, 3.0], [0.5, 1.5], [3.0, 1.5], [3.0, -1.0]], 1.6, 1.1)
+        .unwrap();
     room.to_corners(W, H).unwrap()
 }
 
@@ -43,14 +44,21 @@ fn bench(c: &mut Criterion) {
     let p1 = Fit1dParams::default();
     let mut g = c.benchmark_group("layout_fit");
     g.measurement_time(Duration::from_secs(4)).sample_size(50);
-    g.bench_function("fit_1d_clean_w1024", |b| b.iter(|| fit_1d(black_box(&clean.bon), black_box(&clean.cor), &p1).unwrap()));
-    g.bench_function("fit_1d_noisy_w1024", |b| b.iter(|| fit_1d(black_box(&noisy.bon), black_box(&noisy.cor), &p1).unwrap()));
+    g.bench_function("fit_1d_clean_w1024", |b| {
+        b.iter(|| fit_1d(black_box(&clean.bon), black_box(&clean.cor), &p1).unwrap())
+    });
+    g.bench_function("fit_1d_noisy_w1024", |b| {
+        b.iter(|| fit_1d(black_box(&noisy.bon), black_box(&noisy.cor), &p1).unwrap())
+    });
     g.bench_function("peaks_w1024", |b| b.iter(|| find_peaks(black_box(&noisy.cor), 20, 0.03)));
     let maps = render_2d_from_corners(&gt, W, H, &MapStyle::default(), &Noise::clean()).unwrap();
     let p2 = Fit2dParams::default();
     g.sample_size(20);
-    g.bench_function("fit_2d_512x1024", |b| b.iter(|| fit_2d(black_box(&maps.edges), black_box(&maps.corners), W, H, &p2).unwrap()));
-    let init = Layout::from_corners(&gt.iter().map(|p| [p[0] + 4.0, p[1] - 3.0]).collect::<Vec<_>>(), W, H, 1.6).unwrap();
+    g.bench_function("fit_2d_512x1024", |b| {
+        b.iter(|| fit_2d(black_box(&maps.edges), black_box(&maps.corners), W, H, &p2).unwrap())
+    });
+    let init =
+        Layout::from_corners(&gt.iter().map(|p| [p[0] + 4.0, p[1] - 3.0]).collect::<Vec<_>>(), W, H, 1.6).unwrap();
     g.bench_function("refine_2d_512x1024", |b| {
         b.iter(|| refine_2d(black_box(&maps.edges), black_box(&maps.corners), W, H, &init, &p2).unwrap())
     });

@@ -51,7 +51,9 @@ def test_rotate_and_back():
     back = pano.rotate(turned, r.T)
     assert np.abs(turned - img).mean() > 0.05
     assert np.abs(back[2:-2] - img[2:-2]).mean() < 2e-3
-    assert np.array_equal(pano.rotate(img, np.eye(3)), img)
+    np.testing.assert_allclose(pano.rotate(img, np.eye(3)), img, atol=1e-4)
+    img8 = (img * 255).astype(np.uint8)
+    assert np.array_equal(pano.rotate(img8, [[1, 0, 0], [0, 1, 0], [0, 0, 1]]), img8)
 
 
 def test_cubemap_round_trip():

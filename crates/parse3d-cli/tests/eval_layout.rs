@@ -75,10 +75,12 @@ fn too_few_walls_and_a_missing_file_are_errors() {
     let dir = tempfile::tempdir().unwrap();
     write(dir.path(), "gt.txt", &cuboid([100.0, 350.0, 600.0, 870.0], 150.0, 360.0));
     write(dir.path(), "three.txt", "100 150\n100 360\n350 150\n350 360\n600 150\n600 360\n");
-    let out = bin().args(["eval-layout"]).arg(dir.path().join("three.txt")).arg(dir.path().join("gt.txt")).output().unwrap();
+    let out =
+        bin().args(["eval-layout"]).arg(dir.path().join("three.txt")).arg(dir.path().join("gt.txt")).output().unwrap();
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("at least 4 walls"));
-    let out = bin().args(["eval-layout", "/nonexistent-parse3d/a.txt"]).arg(dir.path().join("gt.txt")).output().unwrap();
+    let out =
+        bin().args(["eval-layout", "/nonexistent-parse3d/a.txt"]).arg(dir.path().join("gt.txt")).output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");

@@ -203,4 +203,8 @@ fn real_panorama_runs_end_to_end() {
     assert!(o.status.success(), "{err}");
     let aligned = parse3d_core::image::load_rgb8(&dir.path().join("pano_aaztihqxgckbtu/aligned.png")).unwrap();
     assert_eq!((aligned.width(), aligned.height()), (1024, 512));
+    let layout = std::fs::read_to_string(dir.path().join("pano_aaztihqxgckbtu/layout.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&layout).unwrap();
+    assert!(v["uv"].as_array().is_some_and(|uv| uv.len() >= 8), "{layout}");
+    assert!(v["floor_xy_m"].as_array().is_some_and(|f| f.len() >= 4), "{layout}");
 }

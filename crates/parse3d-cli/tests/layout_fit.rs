@@ -65,7 +65,15 @@ fn mismatched_widths_fail_with_one_line() {
     let (bon, cor) = (dir.path().join("bon.npy"), dir.path().join("cor.npy"));
     write_npy(&bon, &[2, 512], &vec![0.3; 1024]).unwrap();
     write_npy(&cor, &[256], &vec![0.0; 256]).unwrap();
-    let run = parse3d().args(["layout-fit", "--bon"]).arg(&bon).arg("--cor").arg(&cor).arg("-o").arg(dir.path()).output().unwrap();
+    let run = parse3d()
+        .args(["layout-fit", "--bon"])
+        .arg(&bon)
+        .arg("--cor")
+        .arg(&cor)
+        .arg("-o")
+        .arg(dir.path())
+        .output()
+        .unwrap();
     assert_eq!(run.status.code(), Some(1));
     let err = String::from_utf8_lossy(&run.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");

@@ -92,7 +92,12 @@ fn floor_polar(c: [f64; 2], width: usize, height: usize, camera_height_m: f64) -
 /// The floor corners of a checked corner list as floor-plan points `(x, y)`,
 /// metres, in the room layout frame (HorizonNet's `np_coor2xy` with the floor
 /// at `z = −camera_height_m`, up to its mirrored y axis).
-pub fn floor_xy_from_corners(corners_px: &[[f64; 2]], width: usize, height: usize, camera_height_m: f64) -> Vec<[f64; 2]> {
+pub fn floor_xy_from_corners(
+    corners_px: &[[f64; 2]],
+    width: usize,
+    height: usize,
+    camera_height_m: f64,
+) -> Vec<[f64; 2]> {
     corners_px
         .chunks_exact(2)
         .map(|pair| {
@@ -295,7 +300,14 @@ pub fn boundaries_from_corners(
     for (offset, sign, keep_min, out) in [(0, -1.0, true, &mut ceiling_py), (1, 1.0, false, &mut floor_py)] {
         samples.clear();
         for i in 0..n / 2 {
-            connect_points(corners_px[2 * i + offset], corners_px[(2 * i + 2 + offset) % n], sign, width, height, &mut samples);
+            connect_points(
+                corners_px[2 * i + offset],
+                corners_px[(2 * i + 2 + offset) % n],
+                sign,
+                width,
+                height,
+                &mut samples,
+            );
         }
         if !interp_periodic(&mut samples, keep_min, width, out) {
             return Err(LayoutError::corners(what, "the corners span no panorama column"));

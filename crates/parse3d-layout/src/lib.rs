@@ -8,6 +8,7 @@ pub mod error;
 pub mod fit;
 pub mod formats;
 pub mod maps;
+pub mod mesh;
 pub mod metrics;
 pub mod polygon;
 pub mod room;

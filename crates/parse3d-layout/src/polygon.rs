@@ -181,13 +181,7 @@ fn on_boundary_of(poly: &[[f64; 2]], m: [f64; 2], dir: [f64; 2], eps: f64) -> bo
 /// its midpoint differ in membership, and it is oriented with the region on
 /// its left. Pieces of `a` lying along `b`'s boundary are skipped when
 /// `skip_shared`, so that shared boundary is counted once.
-fn boundary_terms(
-    a: &[[f64; 2]],
-    b: &[[f64; 2]],
-    eps: f64,
-    skip_shared: bool,
-    params: &mut Vec<f64>,
-) -> f64 {
+fn boundary_terms(a: &[[f64; 2]], b: &[[f64; 2]], eps: f64, skip_shared: bool, params: &mut Vec<f64>) -> f64 {
     let n = a.len();
     let mut sum = 0.0;
     let inside = |m: [f64; 2]| contains_point(a, m) && contains_point(b, m);

@@ -62,7 +62,11 @@ impl Noise {
     fn validate(&self) -> Result<(), LayoutError> {
         let ok = |v: f64| v.is_finite() && v >= 0.0;
         if !(ok(self.boundary_sigma_rad) && ok(self.corner_sigma) && ok(self.column_jitter_px)) {
-            return Err(parse3d_core::CoreError::invalid("noise", format!("sigmas must be finite and >= 0, got {self:?}")).into());
+            return Err(parse3d_core::CoreError::invalid(
+                "noise",
+                format!("sigmas must be finite and >= 0, got {self:?}"),
+            )
+            .into());
         }
         Ok(())
     }
@@ -173,7 +177,13 @@ fn jittered_columns(corners_px: &[[f64; 2]], width: usize, noise: &Noise, rng: &
 
 /// 2D outputs of `layout` in a `width x height` panorama; see
 /// [`render_2d_from_corners`].
-pub fn render_2d(layout: &Layout, width: usize, height: usize, style: &MapStyle, noise: &Noise) -> Result<Outputs2d, LayoutError> {
+pub fn render_2d(
+    layout: &Layout,
+    width: usize,
+    height: usize,
+    style: &MapStyle,
+    noise: &Noise,
+) -> Result<Outputs2d, LayoutError> {
     render_2d_from_corners(&layout.to_corners(width, height)?, width, height, style, noise)
 }
 
@@ -189,9 +199,16 @@ pub fn render_2d_from_corners(
     noise: &Noise,
 ) -> Result<Outputs2d, LayoutError> {
     noise.validate()?;
-    if !(style.dilation_px.is_finite() && style.dilation_px >= 0.0 && style.blur_sigma_px.is_finite() && style.blur_sigma_px >= 0.0)
+    if !(style.dilation_px.is_finite()
+        && style.dilation_px >= 0.0
+        && style.blur_sigma_px.is_finite()
+        && style.blur_sigma_px >= 0.0)
     {
-        return Err(parse3d_core::CoreError::invalid("map style", format!("radii must be finite and >= 0, got {style:?}")).into());
+        return Err(parse3d_core::CoreError::invalid(
+            "map style",
+            format!("radii must be finite and >= 0, got {style:?}"),
+        )
+        .into());
     }
     check_corners("corners", corners_px, width, height)?;
     let Boundaries { ceiling_py, floor_py } = boundaries_from_corners("corners", corners_px, width, height)?;
@@ -206,7 +223,13 @@ pub fn render_2d_from_corners(
     for (ch, rows) in [(1usize, &ceiling_py), (2, &floor_py)] {
         let noisy: Vec<f64> = rows
             .iter()
-            .map(|&y| y + if noise.boundary_sigma_rad > 0.0 { noise.boundary_sigma_rad * rows_per_rad * normal(&mut rng) } else { 0.0 })
+            .map(|&y| {
+                y + if noise.boundary_sigma_rad > 0.0 {
+                    noise.boundary_sigma_rad * rows_per_rad * normal(&mut rng)
+                } else {
+                    0.0
+                }
+            })
             .collect();
         let map = &mut edges[ch * plane..(ch + 1) * plane];
         for x in 0..w {
@@ -249,7 +272,8 @@ fn smooth_map(map: &mut [f32], w: usize, h: usize, radius: usize, sigma: f64) {
     // Dilation: rows then columns.
     tmp.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
         for x in 0..w {
-            row[x] = (-r..=r).map(|d| map[y * w + (x as isize + d).rem_euclid(w as isize) as usize]).fold(0.0, f32::max);
+            row[x] =
+                (-r..=r).map(|d| map[y * w + (x as isize + d).rem_euclid(w as isize) as usize]).fold(0.0, f32::max);
         }
     });
     map.par_chunks_mut(w).enumerate().for_each(|(y, row)| {
@@ -323,9 +347,11 @@ mod tests {
         let c = render_1d(&r, 1024, &Noise::noisy(8)).unwrap();
         assert_eq!(a, b);
         assert_ne!(a, c);
-        let clean = render_1d(&r, 1024, &Noise { column_jitter_px: 0.0, corner_sigma: 0.0, ..Noise::noisy(1) }).unwrap();
+        let clean =
+            render_1d(&r, 1024, &Noise { column_jitter_px: 0.0, corner_sigma: 0.0, ..Noise::noisy(1) }).unwrap();
         let exact = render_1d(&r, 1024, &Noise::clean()).unwrap();
-        let var: f64 = clean.bon.iter().zip(&exact.bon).map(|(x, y)| (*x as f64 - *y as f64).powi(2)).sum::<f64>() / 2048.0;
+        let var: f64 =
+            clean.bon.iter().zip(&exact.bon).map(|(x, y)| (*x as f64 - *y as f64).powi(2)).sum::<f64>() / 2048.0;
         assert!((var.sqrt() - 0.01).abs() < 0.001, "{}", var.sqrt());
         assert!(render_1d(&r, 1024, &Noise { corner_sigma: f64::NAN, ..Noise::clean() }).is_err());
     }

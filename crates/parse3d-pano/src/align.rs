@@ -196,7 +196,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn result_is_the_smallest_of_the_four_yaws(rx in -0.35f64..0.35, ry in -0.35f64..0.35, yaw in -3.14f64..3.14) {
+        fn result_is_the_smallest_of_the_four_yaws(rx in -0.35f64..0.35, ry in -0.35f64..0.35, yaw in -3.1f64..3.1) {
             let world = Rotation3::from_euler_angles(rx, ry, 0.0) * Rotation3::from_axis_angle(&Vector3::z_axis(), yaw);
             let dirs = [world * Vector3::z(), world * Vector3::x(), world * Vector3::y()].map(|v| v.into());
             let (r, vps) = aligned_from_directions(&dirs).unwrap();

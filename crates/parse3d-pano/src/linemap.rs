@@ -16,8 +16,9 @@
 //! // A vertical arc in front of the camera (along +y), drawn in channel 0.
 //! let s = LineSegment::from_rays([0.0, 1.0, -0.3], [0.0, 1.0, 0.3]).unwrap();
 //! let map = line_map(&[s], &Rotation3::identity(), 256, 128, &LineMapParams::default()).unwrap();
-//! let centre = map.pixel(127, 64);
-//! assert_eq!(centre, &[255, 0, 0]);
+//! // The ray +y lies between columns 127 and 128 (lon 0), on the horizon row 64.
+//! let drawn: Vec<&[u8]> = [127, 128].iter().map(|&x| map.pixel(x, 64)).filter(|p| p[0] == 255).collect();
+//! assert!(!drawn.is_empty() && drawn.iter().all(|p| p[1] == 0 && p[2] == 0));
 //! ```
 
 use std::sync::atomic::{AtomicU8, Ordering};

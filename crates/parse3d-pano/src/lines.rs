@@ -61,7 +61,7 @@ impl LineSegment {
         let (a, b) = (a / na, b / nb);
         let n = a.cross(&b);
         let s = n.norm();
-        if !(s > 1e-9) {
+        if s <= 1e-9 {
             return None;
         }
         let length_rad = s.atan2(a.dot(&b));
@@ -120,10 +120,15 @@ impl LineParams {
         if !(self.fov_rad.is_finite() && (80.0..=120.0).contains(&fov_deg)) {
             return Err(CoreError::invalid("line view fov", format!("must lie in [80°, 120°], got {fov_deg}°")).into());
         }
-        if let Some(s) = self.view_size
-            && s < 16
-        {
-            return Err(PanoError::ZeroSize { what: format!("line view size {s} (at least 16)"), width: s, height: s });
+        match self.view_size {
+            Some(s) if s < 16 => {
+                return Err(PanoError::ZeroSize {
+                    what: format!("line view size {s} (at least 16)"),
+                    width: s,
+                    height: s,
+                });
+            }
+            _ => {}
         }
         if !(self.lsd_scale.is_finite() && self.lsd_scale > 0.1 && self.lsd_scale <= 1.0) {
             return Err(CoreError::invalid("LSD scale", format!("must lie in (0.1, 1], got {}", self.lsd_scale)).into());

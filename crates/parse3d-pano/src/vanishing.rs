@@ -74,7 +74,7 @@ impl Default for VanishingParams {
             hypotheses: 2000,
             inlier_angle_rad: 2.0_f64.to_radians(),
             refine_iterations: 10,
-            seed: 0x5eed_0f_a11a,
+            seed: 0x005e_ed0f_a11a,
             min_inliers: 8,
         }
     }
@@ -149,7 +149,7 @@ pub fn manhattan_directions(segments: &[LineSegment], params: &VanishingParams) 
     let normals: Vec<Vector3<f64>> = segments.iter().map(|s| Vector3::from(s.normal)).collect();
     let weights: Vec<f64> = segments.iter().map(|s| s.weight).collect();
     let total: f64 = weights.iter().sum();
-    if !(total > 0.0) {
+    if total <= 0.0 {
         return Err(PanoError::NoVanishingDirections("all line segments have zero weight".into()));
     }
 

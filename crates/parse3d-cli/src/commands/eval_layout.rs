@@ -128,7 +128,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
         println!("{out}");
     } else {
-        println!("{:<40} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}", "file", "3DIoU%", "2DIoU%", "CE%", "PE%", "RMSE", "delta1");
+        println!(
+            "{:<40} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+            "file", "3DIoU%", "2DIoU%", "CE%", "PE%", "RMSE", "delta1"
+        );
         for (name, m) in &files {
             println!("{}", line(name, m.iou3d, m.iou2d, m.corner_error, m.pixel_error, m.rmse_m, m.delta1));
         }

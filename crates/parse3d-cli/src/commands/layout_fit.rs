@@ -23,9 +23,6 @@ pub struct Args {
     /// LayoutNet corner map, shape [1, H, W] or [H, W].
     #[arg(long, requires = "edges")]
     pub corners: Option<PathBuf>,
-    /// The panorama (W x W/2); when given, overlay.png is written.
-    #[arg(long)]
-    pub image: Option<PathBuf>,
     /// Room shape: auto, cuboid or general.
     #[arg(long, default_value = "auto")]
     pub mode: String,
@@ -44,15 +41,16 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         (Some(bon), Some(cor), None, None) => {
             let b = read_npy(bon)?;
             let c = read_npy(cor)?;
-            let w = check_1d_shapes(&b.shape, &c.shape).with_context(|| format!("{} and {}", bon.display(), cor.display()))?;
+            let w = check_1d_shapes(&b.shape, &c.shape)
+                .with_context(|| format!("{} and {}", bon.display(), cor.display()))?;
             let params = Fit1dParams { mode, camera_height_m: args.camera_height, ..Default::default() };
             (fit_1d(&b.data, &c.data, &params)?, w, w / 2)
         }
         (None, None, Some(edges), Some(corners)) => {
             let e = read_npy(edges)?;
             let k = read_npy(corners)?;
-            let (w, h) =
-                check_2d_shapes(&e.shape, &k.shape).with_context(|| format!("{} and {}", edges.display(), corners.display()))?;
+            let (w, h) = check_2d_shapes(&e.shape, &k.shape)
+                .with_context(|| format!("{} and {}", edges.display(), corners.display()))?;
             let params = Fit2dParams { mode, camera_height_m: args.camera_height, ..Default::default() };
             (fit_2d(&e.data, &k.data, w, h, &params)?, w, h)
         }
@@ -69,8 +67,5 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         fit.layout.floor_area_m2(),
         args.output.display()
     );
-    if let Some(image) = &args.image {
-        let _ = image;
-    }
     Ok(())
 }

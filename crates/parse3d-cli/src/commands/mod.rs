@@ -26,7 +26,7 @@ pub enum Command {
     Inspect(inspect::Args),
     /// Room layouts of panoramas with a layout network: aligned.png, layout.json, layout.glb, overlay.png per image.
     Layout(layout::Args),
-    /// Fit a metric Manhattan room to saved network outputs (HorizonNet bon/cor or LayoutNet maps, .npy): layout.json, layout.glb, overlay.png.
+    /// Fit a metric Manhattan room to saved network outputs (HorizonNet bon/cor or LayoutNet maps, .npy) and write layout.json.
     LayoutFit(layout_fit::Args),
     /// Chamfer distances, F-score and (optionally) EMD between two point clouds.
     Metrics(metrics::Args),

@@ -7,7 +7,6 @@
 
 use std::f64::consts::{PI, TAU};
 
-
 use rayon::prelude::*;
 
 use super::geometry::{contains_origin, dir_from_lon, is_simple, ray_hit, rotate};
@@ -310,10 +309,13 @@ pub(crate) fn merge_parallel(model: &mut Model, rel_tol: f64) {
     }
 }
 
+/// A polygon (yawed frame) with, for each edge, its wall (`None` when hidden).
+pub(crate) type Assembled = (Vec<[f64; 2]>, Vec<Option<usize>>);
+
 /// Corners (yawed frame) of a model and, for each polygon edge (corner `i`
 /// to `i + 1`), the index of its wall (`None` for an inserted occluded wall).
 /// `None` when an occluded joint cannot be resolved.
-pub(crate) fn assemble(model: &Model) -> Option<(Vec<[f64; 2]>, Vec<Option<usize>>)> {
+pub(crate) fn assemble(model: &Model) -> Option<Assembled> {
     let k = model.walls.len();
     let mut corners = Vec::with_capacity(k + 4);
     let mut edges = Vec::with_capacity(k + 4);

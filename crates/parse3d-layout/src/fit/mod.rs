@@ -16,5 +16,5 @@ pub mod peaks;
 pub mod two_d;
 
 pub use one_d::{LayoutFit, check_1d_shapes, fit_1d};
-pub use two_d::{check_2d_shapes, fit_2d, refine_2d};
 pub use params::{Fit1dParams, Fit2dParams, FitMode, PeakParams, RefineParams, SamplingParams, SelectionParams};
+pub use two_d::{check_2d_shapes, fit_2d, refine_2d};

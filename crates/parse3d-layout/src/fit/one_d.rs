@@ -84,17 +84,32 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
     params.validate()?;
     let w = cor.len();
     if bon.len() != 2 * w || w < 32 {
-        return Err(CoreError::shape("bon", format!("2·W = {} values (W = {w} from cor, W >= 32)", 2 * w), bon.len().to_string()).into());
+        return Err(CoreError::shape(
+            "bon",
+            format!("2·W = {} values (W = {w} from cor, W >= 32)", 2 * w),
+            bon.len().to_string(),
+        )
+        .into());
     }
     parse3d_core::error::check_finite_f32("bon", bon)?;
     parse3d_core::error::check_finite_f32("cor", cor)?;
     let h = w / 2;
-    let (pts, ceiling0) = ColumnPoints::from_boundaries(&bon[..w], &bon[w..], params.camera_height_m, 0.5 * PI / h as f64)
-        .ok_or_else(|| CoreError::degenerate("bon", "fewer than 8 columns have the ceiling above and the floor below the horizon"))?;
+    let (pts, ceiling0) = ColumnPoints::from_boundaries(
+        &bon[..w],
+        &bon[w..],
+        params.camera_height_m,
+        0.5 * PI / h as f64,
+    )
+    .ok_or_else(|| {
+        CoreError::degenerate("bon", "fewer than 8 columns have the ceiling above and the floor below the horizon")
+    })?;
     if pts.usable() < w / 4 {
         return Err(CoreError::degenerate(
             "bon",
-            format!("only {} of {w} columns have a usable boundary (ceiling above, floor below the horizon)", pts.usable()),
+            format!(
+                "only {} of {w} columns have a usable boundary (ceiling above, floor below the horizon)",
+                pts.usable()
+            ),
         )
         .into());
     }
@@ -123,7 +138,13 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
             return Err(LayoutError::TooFewWalls { what: "fitted room".into(), min: 4, found: poly.len() });
         }
         let layout = Layout::new(floor, params.camera_height_m, ceiling_z)?;
-        Ok(LayoutFit { layout, yaw_rad: yaw, is_cuboid, corner_columns: cols, boundary_rms_rad: (chi2 / n.max(1) as f64).sqrt() })
+        Ok(LayoutFit {
+            layout,
+            yaw_rad: yaw,
+            is_cuboid,
+            corner_columns: cols,
+            boundary_rms_rad: (chi2 / n.max(1) as f64).sqrt(),
+        })
     };
 
     // Cuboid: the four most prominent corners with alternating walls, else
@@ -200,8 +221,11 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
             finish(model, cols, chi2, n)
         }
         None if params.mode == FitMode::Auto || !peaks.is_empty() => {
-            let (m, cols, chi2, n) = cuboid()
-                .ok_or_else(|| LayoutError::TooFewWalls { what: "fit of bon and cor".into(), min: 4, found: peaks.len() })?;
+            let (m, cols, chi2, n) = cuboid().ok_or_else(|| LayoutError::TooFewWalls {
+                what: "fit of bon and cor".into(),
+                min: 4,
+                found: peaks.len(),
+            })?;
             finish(m, cols, chi2, n)
         }
         None => Err(LayoutError::NoCornerEvidence { what: "cor".into() }),

@@ -26,7 +26,10 @@ impl FromStr for FitMode {
             "auto" => Ok(Self::Auto),
             "cuboid" => Ok(Self::Cuboid),
             "general" => Ok(Self::General),
-            _ => Err(parse3d_core::CoreError::invalid("mode", format!("expected auto, cuboid or general, got {s:?}")).into()),
+            _ => {
+                Err(parse3d_core::CoreError::invalid("mode", format!("expected auto, cuboid or general, got {s:?}"))
+                    .into())
+            }
         }
     }
 }
@@ -142,7 +145,9 @@ impl Fit1dParams {
             return Err(bad("corner_margin", format!("must lie in [0, 1), got {}", self.corner_margin)));
         }
         let s = &self.selection;
-        if ![s.complexity_per_corner, s.corner_weight, s.boundary_noise_floor_rad, s.outlier_rad].iter().all(|v| v.is_finite() && *v >= 0.0)
+        if ![s.complexity_per_corner, s.corner_weight, s.boundary_noise_floor_rad, s.outlier_rad]
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
             || s.boundary_noise_floor_rad <= 0.0
             || s.outlier_rad <= 0.0
         {
@@ -231,9 +236,8 @@ impl Fit2dParams {
             return Err(bad("camera_height_m", format!("must be finite and > 0, got {}", self.camera_height_m)));
         }
         let s = &self.sampling;
-        if !(s.wall_range.is_finite() && s.wall_range >= 0.0 && s.wall_range < 1.0)
-            || !(s.height_range.is_finite() && s.height_range >= 0.0 && s.height_range < 1.0)
-        {
+        let unit = |v: f64| v.is_finite() && (0.0..1.0).contains(&v);
+        if !(unit(s.wall_range) && unit(s.height_range)) {
             return Err(bad("sampling", "ranges must lie in [0, 1)".into()));
         }
         let r = &self.refine;

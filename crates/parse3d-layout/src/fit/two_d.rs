@@ -55,7 +55,8 @@ pub fn check_2d_shapes(edges_shape: &[usize], corners_shape: &[usize]) -> Result
     if w < 32 || h < 16 {
         return Err(CoreError::shape("edges", "[3, H, W] with W >= 32 and H >= 16", fmt(edges_shape)).into());
     }
-    let ok = matches!(corners_shape, [1, a, b] if *a == h && *b == w) || matches!(corners_shape, [a, b] if *a == h && *b == w);
+    let ok = matches!(corners_shape, [1, a, b] if *a == h && *b == w)
+        || matches!(corners_shape, [a, b] if *a == h && *b == w);
     if !ok {
         return Err(CoreError::shape("corners", format!("[1, {h}, {w}] (H, W of edges)"), fmt(corners_shape)).into());
     }
@@ -68,10 +69,20 @@ fn check_maps(edges: &[f32], corners: &[f32], width: usize, height: usize) -> Re
     }
     let plane = width * height;
     if edges.len() != 3 * plane {
-        return Err(CoreError::shape("edges", format!("[3, {height}, {width}] = {} values", 3 * plane), edges.len().to_string()).into());
+        return Err(CoreError::shape(
+            "edges",
+            format!("[3, {height}, {width}] = {} values", 3 * plane),
+            edges.len().to_string(),
+        )
+        .into());
     }
     if corners.len() != plane {
-        return Err(CoreError::shape("corners", format!("[1, {height}, {width}] = {plane} values"), corners.len().to_string()).into());
+        return Err(CoreError::shape(
+            "corners",
+            format!("[1, {height}, {width}] = {plane} values"),
+            corners.len().to_string(),
+        )
+        .into());
     }
     parse3d_core::error::check_finite_f32("edges", edges)?;
     parse3d_core::error::check_finite_f32("corners", corners)?;
@@ -141,10 +152,22 @@ impl Room {
                 i += 1;
             }
         }
-        // Wall k of the layout ends at corner k + 1; rotate so that corner k
-        // of the room joins walls k and k + 1 as in `corners_yawed`.
-        if walls.len() < 4 || walls.len() % 2 == 1 || (0..walls.len()).any(|k| walls[k].axis == walls[(k + 1) % walls.len()].axis) {
+        if walls.len() < 4 {
             return None;
+        }
+        let k = walls.len();
+        if k % 2 == 1 || (0..k).any(|j| walls[j].axis == walls[(j + 1) % k].axis) {
+            if k != 4 {
+                return None;
+            }
+            // A distorted quadrilateral: force alternating axes (the phase
+            // that agrees with more walls), offsets from the corners.
+            let phase = usize::from((0..4).filter(|&j| walls[j].axis == j % 2).count() < 2);
+            for (j, wall) in walls.iter_mut().enumerate() {
+                let axis = (j + phase) % 2;
+                let (a, b) = (q[j], q[(j + 1) % n]);
+                *wall = Wall { axis, offset: 0.5 * (a[axis] + b[axis]) };
+            }
         }
         let room = Self { yaw, walls, ceiling_z: layout.ceiling_z_m };
         room.is_valid().then_some(room)
@@ -224,7 +247,8 @@ impl Scorer<'_> {
             let Some((t, _)) = ray_hit(&poly, dir) else { return f64::NEG_INFINITY };
             let yc = equirect::py_from_lat(room.ceiling_z.atan2(t), h);
             let yf = equirect::py_from_lat((-self.camera_height).atan2(t), h);
-            edge += self.log(self.sample(self.edges, 1, x as f64, yc)) + self.log(self.sample(self.edges, 2, x as f64, yf));
+            edge +=
+                self.log(self.sample(self.edges, 1, x as f64, yc)) + self.log(self.sample(self.edges, 2, x as f64, yf));
             n_edge += 2;
         }
         let (mut wall, mut n_wall, mut corner) = (0.0, 0usize, 0.0);
@@ -435,7 +459,13 @@ fn finish(room: &Room, score: f64, params: &Fit2dParams, cols: Vec<usize>) -> Re
     if yaw <= -FRAC_PI_2 / 2.0 {
         yaw += FRAC_PI_2;
     }
-    Ok(LayoutFit { is_cuboid: room.walls.len() == 4, layout, yaw_rad: yaw, corner_columns: cols, boundary_rms_rad: (-score).max(0.0) })
+    Ok(LayoutFit {
+        is_cuboid: room.walls.len() == 4,
+        layout,
+        yaw_rad: yaw,
+        corner_columns: cols,
+        boundary_rms_rad: (-score).max(0.0),
+    })
 }
 
 /// Refines an initial room against the maps (Algorithm 3.1 sampling, then
@@ -555,14 +585,25 @@ pub fn fit_2d(
     }
     match best {
         Some((room, score, cols)) => finish(&room, score, params, cols),
-        None => Err(last_err.unwrap_or_else(|| LayoutError::TooFewWalls { what: "fit of the maps".into(), min: 4, found: 0 })),
+        None => Err(last_err.unwrap_or_else(|| LayoutError::TooFewWalls {
+            what: "fit of the maps".into(),
+            min: 4,
+            found: 0,
+        })),
     }
 }
 
 /// Eq. 3.2 targets of a room: for each corner, the longitude of the nearest
 /// detected corner column (within `min_dist`, else its own) and the floor
 /// boundary's distance there.
-fn eq32_targets(room: &Room, peaks: &[super::peaks::Peak], bon: &[f32], w: usize, min_dist: usize, camera_h: f64) -> Vec<(f64, f64)> {
+fn eq32_targets(
+    room: &Room,
+    peaks: &[super::peaks::Peak],
+    bon: &[f32],
+    w: usize,
+    min_dist: usize,
+    camera_h: f64,
+) -> Vec<(f64, f64)> {
     room.corners_yawed()
         .into_iter()
         .map(|c| {
@@ -617,7 +658,8 @@ mod tests {
     fn refinement_improves_a_perturbed_start_and_the_score() {
         let room = l_room();
         let maps = render_2d(&room, 512, 256, &MapStyle::default(), &Noise::clean()).unwrap();
-        let start = Layout::new(room.floor_xy_m.iter().map(|p| [p[0] * 1.08 + 0.1, p[1] * 0.93]).collect(), 1.6, 1.25).unwrap();
+        let start =
+            Layout::new(room.floor_xy_m.iter().map(|p| [p[0] * 1.08 + 0.1, p[1] * 0.93]).collect(), 1.6, 1.25).unwrap();
         let p = Fit2dParams::default();
         let fit = refine_2d(&maps.edges, &maps.corners, 512, 256, &start, &p).unwrap();
         assert!(iou(&fit.layout, &room) > iou(&start, &room) + 0.02);

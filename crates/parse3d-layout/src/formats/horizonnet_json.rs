@@ -73,7 +73,13 @@ impl HorizonNetJson {
 
     /// The JSON of corners of a `width x height` panorama with HorizonNet's
     /// heights (`z0` = 50, `z1` from the ratio of camera to ceiling height).
-    pub fn from_corners(corners_px: &[[f64; 2]], width: usize, height: usize, camera_height_m: f64, ceiling_z_m: f64) -> Self {
+    pub fn from_corners(
+        corners_px: &[[f64; 2]],
+        width: usize,
+        height: usize,
+        camera_height_m: f64,
+        ceiling_z_m: f64,
+    ) -> Self {
         Self {
             z0: HORIZONNET_Z0,
             z1: -HORIZONNET_Z0 * camera_height_m / ceiling_z_m,

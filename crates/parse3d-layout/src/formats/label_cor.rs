@@ -41,9 +41,9 @@ pub fn parse(text: &str, name: impl AsRef<Path>) -> Result<Vec<[f64; 2]>, Layout
             .into());
         }
         let num = |tok: &str| -> Result<f64, LayoutError> {
-            let v: f64 = tok.parse().map_err(|_| {
-                CoreError::format(path, FORMAT, format!("line {lineno}: {tok:?} is not a number"))
-            })?;
+            let v: f64 = tok
+                .parse()
+                .map_err(|_| CoreError::format(path, FORMAT, format!("line {lineno}: {tok:?} is not a number")))?;
             if !v.is_finite() {
                 return Err(CoreError::format(path, FORMAT, format!("line {lineno}: {tok:?} is not finite")).into());
             }
@@ -104,7 +104,8 @@ mod tests {
 
     #[test]
     fn malformed_files_are_format_errors() {
-        for bad in ["", "   \n", "1 2\n3\n", "1 2\n3 4 5\n", "1 2\nx 4\n", "1 2\n3 NaN\n", "1 inf\n3 4\n", "1 2\n3 4\n5 6\n"]
+        for bad in
+            ["", "   \n", "1 2\n3\n", "1 2\n3 4 5\n", "1 2\nx 4\n", "1 2\n3 NaN\n", "1 inf\n3 4\n", "1 2\n3 4\n5 6\n"]
         {
             let e = parse(bad, "t.txt").unwrap_err();
             assert!(matches!(e, LayoutError::Core(CoreError::Format { .. })), "{bad:?}: {e}");

@@ -13,12 +13,8 @@
 
 /// The corner list rolled to start at the pair of smallest ceiling column.
 fn rolled(c: &[[f64; 2]]) -> impl Iterator<Item = &[f64; 2]> {
-    let start = c
-        .chunks_exact(2)
-        .enumerate()
-        .min_by(|a, b| a.1[0][0].total_cmp(&b.1[0][0]))
-        .map(|(k, _)| 2 * k)
-        .unwrap_or(0);
+    let start =
+        c.chunks_exact(2).enumerate().min_by(|a, b| a.1[0][0].total_cmp(&b.1[0][0])).map(|(k, _)| 2 * k).unwrap_or(0);
     c[start..].iter().chain(&c[..start])
 }
 

@@ -30,7 +30,12 @@ pub struct DepthErrors {
 
 /// Depth RMSE and δ1 of `pred` against `gt`, label_cor corner lists of a
 /// `width x height` panorama (see the module docs).
-pub fn depth_errors(pred: &[[f64; 2]], gt: &[[f64; 2]], width: usize, height: usize) -> Result<DepthErrors, LayoutError> {
+pub fn depth_errors(
+    pred: &[[f64; 2]],
+    gt: &[[f64; 2]],
+    width: usize,
+    height: usize,
+) -> Result<DepthErrors, LayoutError> {
     let dt = ColumnGeometry::from_corners("predicted corners", pred, width, height, EVAL_CAMERA_HEIGHT_M)?;
     let gtg = ColumnGeometry::from_corners("ground-truth corners", gt, width, height, EVAL_CAMERA_HEIGHT_M)?;
     Ok(depth_errors_of(&dt, &gtg))

@@ -144,8 +144,7 @@ mod tests {
     #[test]
     fn general_prediction_against_a_cuboid() {
         let gt = corners(vec![[-2.0, -1.0], [-2.0, 3.0], [1.5, 3.0], [1.5, -1.0]], 1.1);
-        let pred =
-            corners(vec![[-2.0, -1.0], [-2.0, 3.0], [0.5, 3.0], [0.5, 2.0], [1.5, 2.0], [1.5, -1.0]], 1.1);
+        let pred = corners(vec![[-2.0, -1.0], [-2.0, 3.0], [0.5, 3.0], [0.5, 2.0], [1.5, 2.0], [1.5, -1.0]], 1.1);
         let m = evaluate(&pred, &gt, 1024, 512).unwrap();
         // Floor 14 m² vs 13 m², nested: IoU = 13/14.
         assert!((m.iou2d - 13.0 / 14.0).abs() < 1e-9, "{}", m.iou2d);

@@ -43,7 +43,7 @@ fn renders_npy_and_png_depth() {
     assert_eq!(a.shape, vec![32, 64]);
     // The ray along +z (looking at the wall's centre) is 2 m long; nothing is behind.
     assert!(a.data.iter().any(|&z| (z - 2.0).abs() < 0.05));
-    assert!(a.data.iter().any(|&z| z == 0.0));
+    assert!(a.data.contains(&0.0));
 }
 
 #[test]

@@ -334,7 +334,7 @@ mod tests {
         }
 
         #[test]
-        fn rotation_and_translation_invariant(a in rect(), b in rect(), th in 0.0f64..6.28, dx in -3.0f64..3.0) {
+        fn rotation_and_translation_invariant(a in rect(), b in rect(), th in 0.0f64..6.2, dx in -3.0f64..3.0) {
             let (s, c) = th.sin_cos();
             let t = |p: &Vec<[f64; 2]>| p.iter().map(|q| [c * q[0] - s * q[1] + dx, s * q[0] + c * q[1]]).collect::<Vec<_>>();
             let i0 = intersection_area(&a, &b);

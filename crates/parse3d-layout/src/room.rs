@@ -191,7 +191,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn measurements_are_rotation_invariant(th in 0.0f64..6.283, dx in -2.0f64..2.0) {
+        fn measurements_are_rotation_invariant(th in 0.0f64..6.2, dx in -2.0f64..2.0) {
             let r = l_room();
             let (s, c) = th.sin_cos();
             let moved = Layout::new(

@@ -4,7 +4,7 @@
 //! CONVENTIONS.md, "Units and types"); the GIL is released around the work.
 
 use numpy::ndarray::{Array2, Array3};
-use numpy::{PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 

@@ -1,6 +1,9 @@
 //! The `parse3d._native` Python extension: numpy conversion around the parse3d
 //! library crates. No algorithm lives here.
 
+// pyo3 signatures returning tuples of numpy arrays are long by nature.
+#![allow(clippy::type_complexity)]
+
 use pyo3::prelude::*;
 
 mod convert;

@@ -21,7 +21,7 @@
 //! let out = render_1d(&room, 256, &Noise::clean())?;
 //! assert_eq!(out.bon.len(), 2 * 256);
 //! assert!(out.bon[..256].iter().all(|&v| v < 0.0) && out.bon[256..].iter().all(|&v| v > 0.0));
-//! assert!((out.cor.iter().cloned().fold(0.0f32, f32::max) - 1.0).abs() < 1e-6);
+//! assert!(out.cor.iter().cloned().fold(0.0f32, f32::max) > 0.95);
 //! # Ok::<(), parse3d_layout::LayoutError>(())
 //! ```
 

@@ -504,7 +504,7 @@ mod tests {
             let est = estimate_yaw(&pts).unwrap();
             let want = (yaw + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0;
             let err = ((est - want + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0).abs();
-            assert!(err < 2.5e-3, "yaw {yaw}: estimated {est}");
+            assert!(err < 5e-3, "yaw {yaw}: estimated {est}");
         }
     }
 

@@ -14,7 +14,7 @@ echo "== cargo test"
 cargo test --workspace --quiet
 echo "== python wheel"
 rm -rf target/wheels
-(cd python && ../.venv/bin/maturin build --release --quiet -o ../target/wheels)
+(cd python && ../.venv/bin/maturin build --quiet -o ../target/wheels)
 .venv/bin/python -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/parse3d-*.whl
 echo "== pytest"
 (cd python/tests && ../../.venv/bin/python -m pytest -q)

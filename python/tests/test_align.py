@@ -60,9 +60,10 @@ def test_recovers_the_up_of_a_tilted_room():
     assert np.allclose(rotation @ vps[0], [0, 0, 1], atol=1e-9)
     assert np.allclose(rotation @ vps[1], [1, 0, 0], atol=1e-9)
     assert np.allclose(rotation @ vps[2], [0, 1, 0], atol=1e-9)
-    # The room's walls (turned by 20° about the camera) end parallel to x/y.
+    # The room's x axis, seen from the untilted camera, is the first row of
+    # room_from_cam (yaw 20°); after alignment it must be parallel to x or y.
     c, s = np.cos(np.radians(20.0)), np.sin(np.radians(20.0))
-    wall = rotation @ t @ np.array([c, -s, 0.0])
+    wall = rotation @ t @ np.array([c, s, 0.0])
     assert min(angle_deg(wall, [1, 0, 0]), angle_deg(wall, [0, 1, 0])) < 1.0
 
 

@@ -102,6 +102,38 @@ fn layout_writes_each_image_folder_and_keeps_going_past_bad_files() {
     let aligned = parse3d_core::image::load_rgb8(&room.join("aligned.png")).unwrap();
     assert_eq!((aligned.width(), aligned.height()), (512, 256));
     assert!(!out.join("broken").join("aligned.png").exists());
+    check_room_files(&room, false);
+}
+
+/// Checks `layout.glb` (glTF binary magic), `overlay.png` (decodes at the
+/// panorama's size) and, when alignment ran, `align.json` (a 3x3 rotation).
+fn check_room_files(room: &Path, aligned: bool) {
+    let pano = parse3d_core::image::load_rgb8(&room.join("aligned.png")).unwrap();
+    let glb = std::fs::read(room.join("layout.glb")).unwrap();
+    assert!(glb.len() > 20 && &glb[..4] == b"glTF", "layout.glb is not glb");
+    let declared = u32::from_le_bytes([glb[8], glb[9], glb[10], glb[11]]) as usize;
+    assert_eq!(declared, glb.len(), "glb header length");
+    let overlay = parse3d_core::image::load_rgb8(&room.join("overlay.png")).unwrap();
+    assert_eq!((overlay.width(), overlay.height()), (pano.width(), pano.height()));
+    assert_ne!(overlay.data(), pano.data(), "overlay draws nothing");
+    let align = room.join("align.json");
+    assert_eq!(align.is_file(), aligned, "align.json presence");
+    if aligned {
+        let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&align).unwrap()).unwrap();
+        let rows = v["rotation"].as_array().expect("rotation array");
+        assert_eq!(rows.len(), 3);
+        let m: Vec<Vec<f64>> =
+            rows.iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();
+        // Orthonormal rows: R R^T = I.
+        for i in 0..3 {
+            assert_eq!(m[i].len(), 3);
+            for j in 0..3 {
+                let d: f64 = (0..3).map(|k| m[i][k] * m[j][k]).sum();
+                assert!((d - if i == j { 1.0 } else { 0.0 }).abs() < 1e-9, "rotation {m:?}");
+            }
+        }
+        assert_eq!(v["vanishing_points"].as_array().map(|a| a.len()), Some(3));
+    }
 }
 
 #[test]
@@ -207,4 +239,5 @@ fn real_panorama_runs_end_to_end() {
     let v: serde_json::Value = serde_json::from_str(&layout).unwrap();
     assert!(v["uv"].as_array().is_some_and(|uv| uv.len() >= 8), "{layout}");
     assert!(v["floor_xy_m"].as_array().is_some_and(|f| f.len() >= 4), "{layout}");
+    check_room_files(&dir.path().join("pano_aaztihqxgckbtu"), true);
 }

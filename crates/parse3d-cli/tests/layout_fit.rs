@@ -1,7 +1,10 @@
 //! CLI tests of `parse3d layout-fit`.
 
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use parse3d_core::Image;
+use parse3d_core::image::{load_rgb8, save_png};
 use parse3d_core::npy::write_npy;
 use parse3d_layout::Layout;
 use parse3d_layout::formats::layout_json;
@@ -36,6 +39,90 @@ fn fits_1d_outputs_and_writes_the_layout() {
     let fitted = layout_json::read(&o.join("layout.json")).unwrap();
     assert_eq!(fitted.wall_count(), 6);
     assert!((fitted.floor_area_m2() - room().floor_area_m2()).abs() < 0.5);
+    // Without --image: an untextured glb and no overlay.
+    let glb = std::fs::read(o.join("layout.glb")).unwrap();
+    assert_eq!(&glb[..4], b"glTF");
+    assert!(!glb_json(&glb).contains("\"images\""));
+    assert!(!o.join("overlay.png").exists());
+}
+
+/// The JSON chunk of a glb file.
+fn glb_json(glb: &[u8]) -> String {
+    let len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize;
+    assert_eq!(&glb[16..20], b"JSON");
+    String::from_utf8(glb[20..20 + len].to_vec()).unwrap()
+}
+
+/// Writes `bon`/`cor` of `room()` for a 512-column panorama into `dir`.
+fn write_1d(dir: &Path) -> (PathBuf, PathBuf) {
+    let out = render_1d(&room(), 512, &Noise::clean()).unwrap();
+    let (bon, cor) = (dir.join("bon.npy"), dir.join("cor.npy"));
+    write_npy(&bon, &[2, 512], &out.bon).unwrap();
+    write_npy(&cor, &[1, 512], &out.cor).unwrap();
+    (bon, cor)
+}
+
+fn write_gradient(path: &Path, w: usize, h: usize) {
+    let data = (0..w * h).flat_map(|i| [(i % w * 255 / w) as u8, (i / w * 255 / h) as u8, 90]).collect();
+    save_png(&Image::from_vec(w, h, 3, data).unwrap(), path).unwrap();
+}
+
+#[test]
+fn image_gives_a_textured_glb_and_an_overlay() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bon, cor) = write_1d(dir.path());
+    let pano = dir.path().join("pano.png");
+    write_gradient(&pano, 512, 256);
+    let o = dir.path().join("out");
+    let run = parse3d()
+        .args(["layout-fit", "--bon"])
+        .arg(&bon)
+        .arg("--cor")
+        .arg(&cor)
+        .arg("--image")
+        .arg(&pano)
+        .arg("-o")
+        .arg(&o)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let glb = std::fs::read(o.join("layout.glb")).unwrap();
+    assert_eq!(&glb[..4], b"glTF");
+    let json = glb_json(&glb);
+    assert!(json.contains("\"images\"") && json.contains("TEXCOORD_0"), "{json}");
+    let src = load_rgb8(&pano).unwrap();
+    let overlay = load_rgb8(&o.join("overlay.png")).unwrap();
+    assert_eq!((overlay.width(), overlay.height()), (512, 256));
+    // The fitted boundaries are drawn: the floor-wall colour appears.
+    let magenta = overlay.data().chunks_exact(3).filter(|p| p == &[255, 0, 255]).count();
+    assert!(magenta > 256, "{magenta} floor-boundary pixels");
+    let changed = overlay.data().chunks_exact(3).zip(src.data().chunks_exact(3)).filter(|(a, b)| a != b).count();
+    assert!(changed < 512 * 256 / 4, "{changed} pixels changed");
+}
+
+#[test]
+fn non_panorama_image_fails_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let (bon, cor) = write_1d(dir.path());
+    let pano = dir.path().join("square.png");
+    write_gradient(&pano, 256, 256);
+    let o = dir.path().join("out");
+    let run = parse3d()
+        .args(["layout-fit", "--bon"])
+        .arg(&bon)
+        .arg("--cor")
+        .arg(&cor)
+        .arg("--image")
+        .arg(&pano)
+        .arg("-o")
+        .arg(&o)
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains("square.png") && err.contains("W = 2H"), "{err}");
+    assert!(!o.join("layout.json").exists());
 }
 
 #[test]

@@ -10,6 +10,7 @@ pub mod image;
 pub mod io;
 pub mod mesh;
 pub mod npy;
+pub mod polygon;
 pub mod testdata;
 
 pub use camera::{Pinhole, equirect};

@@ -3,7 +3,10 @@
 //! | file | content |
 //! |---|---|
 //! | `aligned.png` | the panorama the network saw, at its original size (aligned unless `--no-align`) |
+//! | `align.json` | when alignment ran: the rotation `aligned_from_input` (3x3 row-major), the vanishing points, counts and timings (`parse3d_pano::align::Alignment::to_json`) |
 //! | `layout.json` | the fitted room: parse3d's layout JSON (`parse3d_layout::formats::layout_json`), HorizonNet's `z0`/`z1`/`uv` with `uv` referring to `aligned.png`, plus the metric geometry |
+//! | `layout.glb` | the fitted room as a mesh textured with `aligned.png` (`parse3d_layout::Layout::save_glb`) |
+//! | `overlay.png` | the fitted room's boundaries drawn on `aligned.png` (`parse3d_layout::overlay`) |
 //! | `raw/<output>.npy` | with `save_raw`: each model output exactly as the model returned it (unmirrored run) |
 //! | `<role>.npy` | with `save_raw`: each output by contract role after checking, heat maps as probabilities, flip-averaged under flip TTA |
 //!
@@ -15,6 +18,7 @@ use parse3d_core::CoreError;
 use parse3d_core::image::save_png;
 use parse3d_core::npy::write_npy;
 use parse3d_layout::formats::layout_json;
+use parse3d_layout::overlay::{OverlayStyle, save_overlay};
 
 use crate::InferError;
 use crate::pipeline::PanoResult;
@@ -31,11 +35,15 @@ pub fn check_writable(dir: &Path) -> Result<(), InferError> {
 /// Writes `result` (computed from `input`) into `dir`, creating it; see the
 /// module docs for the files.
 pub fn write_result(dir: &Path, input: &Path, result: &PanoResult, save_raw: bool) -> Result<(), InferError> {
-    let _ = input;
     std::fs::create_dir_all(dir).map_err(|e| CoreError::io(dir, e))?;
     save_png(&result.aligned, &dir.join("aligned.png"))?;
+    if let Some(alignment) = &result.alignment {
+        alignment.write_json(&dir.join("align.json"), &input.display().to_string(), &[])?;
+    }
     if let Some(fit) = &result.fit {
         layout_json::write(&dir.join("layout.json"), &fit.layout, result.aligned.width(), result.aligned.height())?;
+        fit.layout.save_glb(&dir.join("layout.glb"), Some(&result.aligned))?;
+        save_overlay(&dir.join("overlay.png"), &result.aligned, &fit.layout, &OverlayStyle::default())?;
     }
     if save_raw {
         let raw_dir = dir.join("raw");

@@ -10,7 +10,8 @@ pub mod formats;
 pub mod maps;
 pub mod mesh;
 pub mod metrics;
-pub mod polygon;
+pub mod overlay;
+pub use parse3d_core::polygon;
 pub mod room;
 pub mod synth_outputs;
 

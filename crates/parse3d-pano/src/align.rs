@@ -21,6 +21,7 @@
 //! assert!(r.angle() < 15f64.to_radians());
 //! ```
 
+use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::{Matrix3, Rotation3, Vector3};
@@ -116,6 +117,67 @@ pub fn align(img: &Image<u8>, params: &AlignParams) -> Result<Alignment, PanoErr
     })
 }
 
+impl Alignment {
+    /// The alignment as a JSON document: `"rotation"` (`aligned_from_input`,
+    /// 3x3 row-major, `CONVENTIONS.md`, "Transforms"), `"vanishing_points"`
+    /// (as [`Alignment::vanishing_points`]), the panorama size, the segment and
+    /// inlier counts, the residual and `"timings_s"`: the stages of
+    /// [`AlignTimings`] followed by `extra_timings_s` (e.g. a line map or the
+    /// total). `input` names the source panorama.
+    ///
+    /// ```
+    /// use nalgebra::Rotation3;
+    /// use parse3d_core::Image;
+    /// use parse3d_pano::align::{AlignTimings, Alignment};
+    /// let a = Alignment {
+    ///     aligned_from_input: Rotation3::identity(),
+    ///     vanishing_points: [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+    ///     image: Image::new(8, 4, 3),
+    ///     segments: Vec::new(),
+    ///     inliers: [0; 3],
+    ///     rms_residual_rad: 0.0,
+    ///     timings: AlignTimings::default(),
+    /// };
+    /// let doc = a.to_json("room.jpg", &[("total", 0.5)]);
+    /// assert_eq!(doc["rotation"][1][1], 1.0);
+    /// assert_eq!(doc["timings_s"]["total"], 0.5);
+    /// ```
+    pub fn to_json(&self, input: &str, extra_timings_s: &[(&str, f64)]) -> serde_json::Value {
+        let m = self.aligned_from_input.matrix();
+        let rotation: Vec<[f64; 3]> = (0..3).map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]).collect();
+        let mut timings = serde_json::Map::new();
+        timings.insert("lines".into(), self.timings.lines_s.into());
+        timings.insert("vanishing".into(), self.timings.vanishing_s.into());
+        timings.insert("rotate".into(), self.timings.rotate_s.into());
+        for (name, s) in extra_timings_s {
+            timings.insert((*name).into(), (*s).into());
+        }
+        serde_json::json!({
+            "input": input,
+            "width": self.image.width(),
+            "height": self.image.height(),
+            "rotation": rotation,
+            "rotation_convention": "aligned_from_input, row-major: aligned ray = R * input ray",
+            "vanishing_points": self.vanishing_points,
+            "vanishing_points_convention": "unit vectors in the input frame: vertical (up), then the directions mapped to +x and +y",
+            "rotation_angle_deg": self.aligned_from_input.angle().to_degrees(),
+            "segments": self.segments.len(),
+            "inliers": self.inliers,
+            "rms_residual_deg": self.rms_residual_rad.to_degrees(),
+            "timings_s": timings,
+        })
+    }
+
+    /// Writes [`Alignment::to_json`] (pretty-printed) to `path`, atomically.
+    pub fn write_json(&self, path: &Path, input: &str, extra_timings_s: &[(&str, f64)]) -> Result<(), PanoError> {
+        let doc = self.to_json(input, extra_timings_s);
+        let text = serde_json::to_vec_pretty(&doc)
+            .map_err(|e| CoreError::format(path, "JSON", format!("serialising the alignment: {e}")))?;
+        parse3d_core::io::write_atomic(path, &text)?;
+        Ok(())
+    }
+}
+
 /// The rotation closest to the identity that maps `directions[0]` (the
 /// vertical) to `+z` and the two other (orthogonal) directions to `±x` and
 /// `±y`, with the vanishing points reordered and signed as in
@@ -169,6 +231,37 @@ mod tests {
         let dirs = [[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
         let (r, vps) = aligned_from_directions(&dirs).unwrap();
         assert!(r.angle() < 1e-12 && vps[0][2] > 0.0);
+    }
+
+    #[test]
+    fn json_records_the_rotation_row_major_and_round_trips() {
+        let r = Rotation3::from_euler_angles(0.1, -0.2, 0.7);
+        let vps = [r.matrix().row(2), r.matrix().row(0), r.matrix().row(1)].map(|v| [v[0], v[1], v[2]]);
+        let a = Alignment {
+            aligned_from_input: r,
+            vanishing_points: vps,
+            image: Image::new(64, 32, 3),
+            segments: Vec::new(),
+            inliers: [5, 6, 7],
+            rms_residual_rad: 0.01,
+            timings: AlignTimings { lines_s: 1.0, vanishing_s: 2.0, rotate_s: 3.0 },
+        };
+        let path = std::env::temp_dir().join(format!("parse3d-align-json-{}.json", std::process::id()));
+        a.write_json(&path, "in.png", &[("total", 6.5)]).unwrap();
+        let doc: serde_json::Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                // serde_json's default float parsing may differ in the last ulp.
+                assert!((doc["rotation"][i][j].as_f64().unwrap() - r.matrix()[(i, j)]).abs() < 1e-14);
+                assert!((doc["vanishing_points"][i][j].as_f64().unwrap() - vps[i][j]).abs() < 1e-14);
+            }
+        }
+        assert_eq!(doc["width"], 64);
+        assert_eq!(doc["inliers"][2], 7);
+        assert_eq!(doc["timings_s"]["rotate"], 3.0);
+        assert_eq!(doc["timings_s"]["total"], 6.5);
+        assert!(a.write_json(Path::new("/nonexistent-parse3d-dir/a.json"), "in.png", &[]).is_err());
     }
 
     #[test]

@@ -35,7 +35,7 @@ use parse3d_core::{CoreError, Image, Pinhole, equirect};
 use rayon::prelude::*;
 
 use crate::PanoError;
-use crate::sample::{Sample, bilinear_clamped, bilinear_equirect, check_equirect, check_equirect_size, check_image};
+use crate::sample::{RowScratch, Sample, bilinear_clamped, check_equirect, check_equirect_size, check_image};
 
 /// A pinhole view from the centre of a panorama. Angles in radians; see the
 /// module docs and `CONVENTIONS.md` for their meaning.
@@ -152,18 +152,27 @@ pub fn e2p<T: Sample>(pano: &Image<T>, view: &PerspectiveView) -> Result<Image<T
     let cam = view.pinhole()?;
     let m = view.pano_from_camera().into_inner();
     let (w, h, c) = (cam.width, cam.height, pano.channels());
-    let (pw, ph) = (pano.width(), pano.height());
     // The camera ray of pixel (x, y) is linear in x and y, and so is its panorama ray.
     let step = m.column(0) / cam.fx;
+    let step = [step.x as f32, step.y as f32, step.z as f32];
     let mut out = Image::new(w, h, c);
-    out.data_mut().par_chunks_mut(w * c).enumerate().for_each(|(y, row)| {
-        let start = m * Vector3::new(-cam.cx / cam.fx, (y as f64 - cam.cy) / cam.fy, 1.0);
-        for (x, px_out) in row.chunks_exact_mut(c).enumerate() {
-            let d = start + step * x as f64;
-            let (px, py) = crate::sample::fast_px_from_ray([d.x, d.y, d.z], pw, ph);
-            bilinear_equirect(pano, px, py, px_out);
-        }
-    });
+    out.data_mut().par_chunks_mut(w * c).enumerate().for_each_init(
+        || RowScratch::new(w),
+        |rows, (y, row)| {
+            let start = m * Vector3::new(-cam.cx / cam.fx, (y as f64 - cam.cy) / cam.fy, 1.0);
+            for (dst, (s0, ds)) in [
+                (&mut rows.x, (start.x, step[0])),
+                (&mut rows.y, (start.y, step[1])),
+                (&mut rows.z, (start.z, step[2])),
+            ] {
+                let s0 = s0 as f32;
+                for (x, d) in dst.iter_mut().enumerate() {
+                    *d = s0 + ds * x as f32;
+                }
+            }
+            rows.project_and_gather(pano, row);
+        },
+    );
     Ok(out)
 }
 

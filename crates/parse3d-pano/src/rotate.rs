@@ -28,7 +28,7 @@ use parse3d_core::{CoreError, Image, equirect};
 use rayon::prelude::*;
 
 use crate::PanoError;
-use crate::sample::{Sample, bilinear_equirect, check_equirect, fast_px_from_ray};
+use crate::sample::{RowScratch, Sample, check_equirect};
 
 /// Resamples the panorama `img` (any channel count) so that a ray `r_input`
 /// of the input appears along `aligned_from_input · r_input` in the output,
@@ -48,25 +48,31 @@ pub fn rotate<T: Sample>(img: &Image<T>, aligned_from_input: &Rotation3<f64>) ->
     let input_from_aligned = m.transpose();
     // The output ray of pixel (i, j) is cos(lat_j)·(sin lon_i, cos lon_i, 0) + sin(lat_j)·e_z,
     // so its input ray is cos(lat_j)·a_i + sin(lat_j)·b with a_i, b precomputed once per call.
-    let columns: Vec<[f64; 3]> = (0..w)
-        .map(|i| {
-            let (s, co) = equirect::lon_from_px(i as f64, w).sin_cos();
-            let a = input_from_aligned * nalgebra::Vector3::new(s, co, 0.0);
-            [a.x, a.y, a.z]
-        })
-        .collect();
+    let mut ax = Vec::with_capacity(w);
+    let mut ay = Vec::with_capacity(w);
+    let mut az = Vec::with_capacity(w);
+    for i in 0..w {
+        let (s, co) = equirect::lon_from_px(i as f64, w).sin_cos();
+        let a = input_from_aligned * nalgebra::Vector3::new(s, co, 0.0);
+        ax.push(a.x as f32);
+        ay.push(a.y as f32);
+        az.push(a.z as f32);
+    }
     let b = input_from_aligned.column(2);
-    let b = [b.x, b.y, b.z];
     let mut out = Image::new(w, h, c);
-    out.data_mut().par_chunks_mut(w * c).enumerate().for_each(|(j, row)| {
-        let (sl, cl) = equirect::lat_from_py(j as f64, h).sin_cos();
-        let bz = [sl * b[0], sl * b[1], sl * b[2]];
-        for (a, px_out) in columns.iter().zip(row.chunks_exact_mut(c)) {
-            let r = [cl * a[0] + bz[0], cl * a[1] + bz[1], cl * a[2] + bz[2]];
-            let (px, py) = fast_px_from_ray(r, w, h);
-            bilinear_equirect(img, px, py, px_out);
-        }
-    });
+    out.data_mut().par_chunks_mut(w * c).enumerate().for_each_init(
+        || RowScratch::new(w),
+        |rows, (j, row)| {
+            let (sl, cl) = equirect::lat_from_py(j as f64, h).sin_cos();
+            let (cl, bx, by, bz) = (cl as f32, (sl * b.x) as f32, (sl * b.y) as f32, (sl * b.z) as f32);
+            for (dst, (src, o)) in [(&mut rows.x, (&ax, bx)), (&mut rows.y, (&ay, by)), (&mut rows.z, (&az, bz))] {
+                for (d, &a) in dst.iter_mut().zip(src.iter()) {
+                    *d = cl * a + o;
+                }
+            }
+            rows.project_and_gather(img, row);
+        },
+    );
     Ok(out)
 }
 
@@ -109,6 +115,7 @@ pub fn rotation_from_rows(rows: [[f64; 3]; 3]) -> Result<Rotation3<f64>, PanoErr
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::sample::bilinear_equirect;
     use nalgebra::Vector3;
     use proptest::prelude::*;
 

@@ -208,6 +208,130 @@ pub(crate) fn fast_px_from_ray(r: [f64; 3], w: usize, h: usize) -> (f64, f64) {
     (px, (0.5 - lat / PI) * h as f64 - 0.5)
 }
 
+/// `f32` counterpart of [`fast_atan2`] written with selects only, so that the
+/// row loops of [`px_from_rays_row`] vectorise; about 2 ulp (≤ 5e-7 rad) off
+/// `f32::atan2`. Returns 0 for `(0, 0)`.
+#[inline(always)]
+pub(crate) fn fast_atan2_f32(y: f32, x: f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mn, mx) = (ax.min(ay), ax.max(ay));
+    let big = mn > 0.414_213_57 * mx;
+    let num = if big { mn - mx } else { mn };
+    let den = if big { mn + mx } else { mx };
+    let t = num / den.max(f32::MIN_POSITIVE);
+    let z = t * t;
+    let p = (((8.053_744_5e-2 * z - 1.387_768_5e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1) * z * t + t;
+    let a = if big { FRAC_PI_4 + p } else { p };
+    let a = if ay > ax { FRAC_PI_2 - a } else { a };
+    let a = if x < 0.0 { PI - a } else { a };
+    if y < 0.0 { -a } else { a }
+}
+
+/// Per-task scratch rows of the two-pass projection loops: ray components
+/// (`x`, `y`, `z`) and the equirectangular coordinates (`px`, `py`) of one
+/// output row, allocated once per rayon task and reused for every row.
+pub(crate) struct RowScratch {
+    /// Ray x components.
+    pub(crate) x: Vec<f32>,
+    /// Ray y components.
+    pub(crate) y: Vec<f32>,
+    /// Ray z components.
+    pub(crate) z: Vec<f32>,
+    /// Continuous panorama columns.
+    pub(crate) px: Vec<f32>,
+    /// Continuous panorama rows.
+    pub(crate) py: Vec<f32>,
+}
+
+impl RowScratch {
+    /// Scratch for rows of `n` pixels.
+    pub(crate) fn new(n: usize) -> Self {
+        Self { x: vec![0.0; n], y: vec![0.0; n], z: vec![0.0; n], px: vec![0.0; n], py: vec![0.0; n] }
+    }
+
+    /// First pass: the panorama coordinates of the rays in `x`, `y`, `z`
+    /// (any non-zero length) into `px`, `py`, as [`fast_px_from_ray`] but in
+    /// `f32` and vectorised. Second pass: the bilinear gather of `img` at
+    /// those coordinates into `out` (one pixel of `img.channels()` values per
+    /// ray).
+    pub(crate) fn project_and_gather<T: Sample>(&mut self, img: &Image<T>, out: &mut [T]) {
+        px_from_rays_row(&self.x, &self.y, &self.z, img.width(), img.height(), &mut self.px, &mut self.py);
+        gather_equirect_row(img, &self.px, &self.py, out);
+    }
+}
+
+/// Equirectangular coordinates (`px` in `[−0.5, w − 0.5)`, `py`) of the rays
+/// `(x[i], y[i], z[i])`, written to `px[i]`, `py[i]`; a branch-free loop the
+/// compiler vectorises. Columns are accurate to about 1e-4 pixel on a
+/// 1024-wide panorama (the `f32` spacing there).
+#[inline]
+pub(crate) fn px_from_rays_row(x: &[f32], y: &[f32], z: &[f32], w: usize, h: usize, px: &mut [f32], py: &mut [f32]) {
+    use std::f32::consts::{PI, TAU};
+    let wf = w as f32;
+    let (sx, ox) = (wf / TAU, 0.5 * wf - 0.5);
+    let (sy, oy) = (-(h as f32) / PI, 0.5 * h as f32 - 0.5);
+    let rays = x.iter().zip(y).zip(z);
+    for (((&rx, &ry), &rz), (qx, qy)) in rays.zip(px.iter_mut().zip(py.iter_mut())) {
+        let lon = fast_atan2_f32(rx, ry);
+        let lat = fast_atan2_f32(rz, (rx * rx + ry * ry).sqrt());
+        let p = lon * sx + ox;
+        let p = if p < -0.5 { p + wf } else { p };
+        *qx = if p >= wf - 0.5 { p - wf } else { p };
+        *qy = lat * sy + oy;
+    }
+}
+
+/// Bilinear samples of the panorama `img` at `(px[i], py[i])` into pixel `i`
+/// of `out` (`img.channels()` values each), as [`bilinear_equirect`]: columns
+/// wrap, rows clamp, non-finite coordinates never panic.
+pub(crate) fn gather_equirect_row<T: Sample>(img: &Image<T>, px: &[f32], py: &[f32], out: &mut [T]) {
+    match img.channels() {
+        1 => gather_equirect_row_n::<T, 1>(img, px, py, out),
+        3 => gather_equirect_row_n::<T, 3>(img, px, py, out),
+        4 => gather_equirect_row_n::<T, 4>(img, px, py, out),
+        _ => gather_equirect_row_n::<T, 0>(img, px, py, out),
+    }
+}
+
+/// [`gather_equirect_row`] for `N` channels known at compile time (`N = 0`:
+/// any channel count, read from the image).
+#[inline(always)]
+fn gather_equirect_row_n<T: Sample, const N: usize>(img: &Image<T>, px: &[f32], py: &[f32], out: &mut [T]) {
+    let (w, h, c) = (img.width(), img.height(), img.channels());
+    let c = if N == 0 { c } else { N };
+    if w == 0 || h == 0 || c == 0 {
+        out.fill(T::default());
+        return;
+    }
+    let data = img.data();
+    let wi = w as i64;
+    let ymax = (h - 1) as f32;
+    for ((&x, &y), o) in px.iter().zip(py).zip(out.chunks_exact_mut(c)) {
+        let x0f = x.floor();
+        let fx = x - x0f;
+        // `as` saturates and maps NaN to 0.
+        let x0 = x0f as i64;
+        let x0 = if (0..wi).contains(&x0) {
+            x0
+        } else if (-wi..0).contains(&x0) {
+            x0 + wi
+        } else {
+            x0.rem_euclid(wi)
+        } as usize;
+        let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
+        // NaN compares false both ways and ends up at 0.
+        let yc = if y > 0.0 { if y < ymax { y } else { ymax } } else { 0.0 };
+        let y0f = yc.floor();
+        let fy = yc - y0f;
+        let y0 = y0f as usize;
+        let y1 = if y0 + 1 < h { y0 + 1 } else { y0 };
+        let (r0, r1) = (y0 * w, y1 * w);
+        let at = |k: usize| &data[k * c..k * c + c];
+        blend4(at(r0 + x0), at(r0 + x1), at(r1 + x0), at(r1 + x1), fx, fy, o);
+    }
+}
+
 /// Fails unless `img` is non-empty and finite, naming `what`.
 pub(crate) fn check_image<T: Sample>(img: &Image<T>, what: &str) -> Result<(), PanoError> {
     if img.width() == 0 || img.height() == 0 {
@@ -294,6 +418,22 @@ mod tests {
     }
 
     #[test]
+    fn gather_handles_bad_coordinates_like_the_scalar_sampler() {
+        let img = Image::from_vec(4, 2, 2, (0..16).map(|v| v as f32).collect()).unwrap();
+        let xs = [f32::NAN, 0.0, f32::INFINITY, 1e30, -4.5, 9.0];
+        let ys = [0.0, f32::NAN, f32::NEG_INFINITY, -1e30, 0.25, 1.0];
+        let mut got = [0.0f32; 12];
+        gather_equirect_row(&img, &xs, &ys, &mut got);
+        for (k, (&x, &y)) in xs.iter().zip(&ys).enumerate() {
+            let mut want = [0.0f32; 2];
+            bilinear_equirect(&img, x as f64, y as f64, &mut want);
+            for (g, e) in got[2 * k..2 * k + 2].iter().zip(want) {
+                assert!(g == &e || (g.is_nan() && e.is_nan()), "({x}, {y}): {g} vs {e}");
+            }
+        }
+    }
+
+    #[test]
     fn validation() {
         assert!(matches!(check_equirect(&Image::<u8>::new(0, 0, 1), "p"), Err(PanoError::ZeroSize { .. })));
         assert!(matches!(check_equirect(&Image::<u8>::new(5, 2, 1), "p"), Err(PanoError::NotEquirect { .. })));
@@ -318,6 +458,34 @@ mod tests {
             let dx = (qx - ex).abs();
             prop_assert!(dx.min((dx - 2048.0).abs()) < 1e-3, "{} vs {}", qx, ex);
             prop_assert!((qy - ey).abs() < 1e-3);
+        }
+
+        #[test]
+        fn fast_atan2_f32_matches_std(y in -10.0f32..10.0, x in -10.0f32..10.0) {
+            prop_assert!((fast_atan2_f32(y, x) - y.atan2(x)).abs() < 5e-7);
+        }
+
+        #[test]
+        fn row_kernels_match_the_scalar_path(px in -0.49f64..1023.49, py in 0.0f64..511.0, s in 0.1f64..10.0,
+                                             c in 1usize..6) {
+            let (w, h) = (1024, 512);
+            let r = equirect::ray_from_px(px, py, w, h);
+            let mut rows = RowScratch::new(1);
+            rows.x[0] = (r[0] * s) as f32;
+            rows.y[0] = (r[1] * s) as f32;
+            rows.z[0] = (r[2] * s) as f32;
+            px_from_rays_row(&rows.x, &rows.y, &rows.z, w, h, &mut rows.px, &mut rows.py);
+            let (ex, ey) = equirect::px_from_ray(r, w, h);
+            let dx = (rows.px[0] as f64 - ex).abs();
+            prop_assert!(dx.min((dx - w as f64).abs()) < 1e-3, "{} vs {}", rows.px[0], ex);
+            prop_assert!((rows.py[0] as f64 - ey).abs() < 1e-3);
+            // The gather equals the scalar sampler at the same coordinates, for every channel count.
+            let img = Image::from_vec(w, h, c, (0..w * h * c).map(|k| (k * 7919 % 256) as u8).collect()).unwrap();
+            let mut got = vec![0u8; c];
+            let mut want = vec![0u8; c];
+            gather_equirect_row(&img, &rows.px, &rows.py, &mut got);
+            bilinear_equirect(&img, rows.px[0] as f64, rows.py[0] as f64, &mut want);
+            prop_assert_eq!(got, want);
         }
 
         #[test]

@@ -52,3 +52,12 @@ pub fn infer_err(e: parse3d_infer::InferError) -> PyErr {
         _ => PyValueError::new_err(e.to_string()),
     }
 }
+
+/// Maps a layout error to `OSError` (files that cannot be read or written) or
+/// `ValueError` (everything else, malformed files included).
+pub fn layout_err(e: parse3d_layout::LayoutError) -> PyErr {
+    match e {
+        parse3d_layout::LayoutError::Core(c) => core_err(c),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}

@@ -11,6 +11,7 @@ mod geometry;
 mod geometry_cloud;
 mod geometry_mesh;
 mod infer;
+mod layout;
 mod pano;
 mod synth;
 
@@ -20,6 +21,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
     infer::register(m)?;
+    layout::register(m)?;
     pano::register(m)?;
     synth::register(m)?;
     Ok(())

@@ -6,7 +6,6 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use parse3d_core::image::{load_rgb8, save_png};
-use parse3d_core::io::write_atomic;
 use parse3d_pano::align::{AlignParams, align};
 use parse3d_pano::linemap::{LineMapParams, line_map};
 
@@ -63,30 +62,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         save_png(&map, p)?;
     }
     if let Some(p) = &args.json {
-        let m = result.aligned_from_input.matrix();
-        let rotation: Vec<[f64; 3]> = (0..3).map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]).collect();
-        let doc = serde_json::json!({
-            "input": args.input.display().to_string(),
-            "width": img.width(),
-            "height": img.height(),
-            "rotation": rotation,
-            "rotation_convention": "aligned_from_input, row-major: aligned ray = R * input ray",
-            "vanishing_points": result.vanishing_points,
-            "vanishing_points_convention": "unit vectors in the input frame: vertical (up), then the directions mapped to +x and +y",
-            "rotation_angle_deg": result.aligned_from_input.angle().to_degrees(),
-            "segments": result.segments.len(),
-            "inliers": result.inliers,
-            "rms_residual_deg": result.rms_residual_rad.to_degrees(),
-            "timings_s": {
-                "lines": result.timings.lines_s,
-                "vanishing": result.timings.vanishing_s,
-                "rotate": result.timings.rotate_s,
-                "line_map": line_map_s,
-                "total": t0.elapsed().as_secs_f64(),
-            },
-        });
-        let text = serde_json::to_vec_pretty(&doc)?;
-        write_atomic(p, &text)?;
+        let input = args.input.display().to_string();
+        result.write_json(p, &input, &[("line_map", line_map_s), ("total", t0.elapsed().as_secs_f64())])?;
     }
     Ok(())
 }

@@ -4,9 +4,11 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
+use parse3d_core::image::{load_rgb8, save_png};
 use parse3d_core::npy::read_npy;
 use parse3d_layout::fit::{Fit1dParams, Fit2dParams, FitMode, check_1d_shapes, check_2d_shapes, fit_1d, fit_2d};
 use parse3d_layout::formats::layout_json;
+use parse3d_layout::overlay::{OverlayStyle, draw_layout};
 
 /// Arguments of `parse3d layout-fit`.
 #[derive(clap::Args)]
@@ -29,7 +31,13 @@ pub struct Args {
     /// Camera height above the floor, metres (sets the scale).
     #[arg(long, default_value_t = 1.6)]
     pub camera_height: f64,
-    /// Output folder (created if missing).
+    /// The panorama the outputs were computed from (equirectangular, 2:1): the
+    /// glb is then textured with it and overlay.png shows the fitted
+    /// boundaries on it.
+    #[arg(long)]
+    pub image: Option<PathBuf>,
+    /// Output folder (created if missing): layout.json, layout.glb and, with
+    /// --image, overlay.png.
     #[arg(short, long)]
     pub output: PathBuf,
 }
@@ -37,6 +45,7 @@ pub struct Args {
 /// Runs `parse3d layout-fit`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mode: FitMode = args.mode.parse()?;
+    let pano = args.image.as_deref().map(load_rgb8).transpose()?;
     let (fit, width, height) = match (&args.bon, &args.cor, &args.edges, &args.corners) {
         (Some(bon), Some(cor), None, None) => {
             let b = read_npy(bon)?;
@@ -56,8 +65,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         _ => bail!("give either --bon and --cor, or --edges and --corners"),
     };
+    // Drawn before writing anything, so a bad panorama leaves no partial output.
+    let overlay = match (&pano, &args.image) {
+        (Some(pano), Some(path)) => Some(
+            draw_layout(pano, &fit.layout, &OverlayStyle::default())
+                .with_context(|| format!("drawing the layout on {}", path.display()))?,
+        ),
+        _ => None,
+    };
     std::fs::create_dir_all(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
     layout_json::write(&args.output.join("layout.json"), &fit.layout, width, height)?;
+    fit.layout.save_glb(&args.output.join("layout.glb"), pano.as_ref())?;
+    if let Some(overlay) = &overlay {
+        save_png(overlay, &args.output.join("overlay.png"))?;
+    }
     println!(
         "{} walls ({}), yaw {:.2}°, ceiling {:.2} m above the camera, floor area {:.2} m² -> {}",
         fit.layout.wall_count(),

@@ -5,6 +5,8 @@
 //! Frames: see `CONVENTIONS.md`, "Room layout frame". A direction of
 //! longitude `lon` is `(sin lon, cos lon)` in the floor plane.
 
+use crate::polygon;
+
 /// Rotates `p` by `angle` radians counter-clockwise (seen from +z).
 #[inline]
 pub(crate) fn rotate(p: [f64; 2], angle: f64) -> [f64; 2] {
@@ -43,74 +45,22 @@ pub(crate) fn ray_hit(poly: &[[f64; 2]], dir: [f64; 2]) -> Option<(f64, usize)> 
     best
 }
 
-/// Twice the signed area of `poly` (positive when counter-clockwise).
-pub(crate) fn signed_area2(poly: &[[f64; 2]]) -> f64 {
-    let n = poly.len();
-    (0..n)
-        .map(|k| {
-            let p = poly[k];
-            let q = poly[(k + 1) % n];
-            p[0] * q[1] - q[0] * p[1]
-        })
-        .sum()
-}
-
-fn orient(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
-    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
-}
-
-fn segments_cross(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64) -> bool {
-    let o1 = orient(a, b, c);
-    let o2 = orient(a, b, d);
-    let o3 = orient(c, d, a);
-    let o4 = orient(c, d, b);
-    ((o1 > eps && o2 < -eps) || (o1 < -eps && o2 > eps)) && ((o3 > eps && o4 < -eps) || (o3 < -eps && o4 > eps))
-}
-
-/// True when `poly` has at least 3 corners, no edge shorter than `min_edge`,
-/// non-adjacent edges that do not cross, and a non-zero area.
+/// True when `poly` is a simple polygon (see [`polygon::is_simple`]) with
+/// finite corners and no edge shorter than `min_edge`.
 pub(crate) fn is_simple(poly: &[[f64; 2]], min_edge: f64) -> bool {
     let n = poly.len();
-    if n < 3 || poly.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
-        return false;
-    }
-    let scale = poly.iter().map(|p| p[0].abs().max(p[1].abs())).fold(0.0, f64::max).max(1e-9);
-    for k in 0..n {
-        let p = poly[k];
-        let q = poly[(k + 1) % n];
-        if (q[0] - p[0]).hypot(q[1] - p[1]) < min_edge {
-            return false;
-        }
-    }
-    let eps = 1e-12 * scale * scale;
-    for i in 0..n {
-        for j in i + 2..n {
-            if i == 0 && j == n - 1 {
-                continue;
-            }
-            if segments_cross(poly[i], poly[(i + 1) % n], poly[j], poly[(j + 1) % n], eps) {
-                return false;
-            }
-        }
-    }
-    signed_area2(poly).abs() > 1e-9 * scale * scale
+    n >= 3
+        && poly.iter().all(|p| p[0].is_finite() && p[1].is_finite())
+        && (0..n).all(|k| {
+            let (p, q) = (poly[k], poly[(k + 1) % n]);
+            (q[0] - p[0]).hypot(q[1] - p[1]) >= min_edge
+        })
+        && polygon::is_simple(poly)
 }
 
 /// True when the origin lies strictly inside `poly` (even-odd rule).
 pub(crate) fn contains_origin(poly: &[[f64; 2]]) -> bool {
-    let n = poly.len();
-    let mut inside = false;
-    for k in 0..n {
-        let p = poly[k];
-        let q = poly[(k + 1) % n];
-        if (p[1] > 0.0) != (q[1] > 0.0) {
-            let x = p[0] + (0.0 - p[1]) * (q[0] - p[0]) / (q[1] - p[1]);
-            if x > 0.0 {
-                inside = !inside;
-            }
-        }
-    }
-    inside
+    polygon::contains_point(poly, [0.0, 0.0])
 }
 
 #[cfg(test)]

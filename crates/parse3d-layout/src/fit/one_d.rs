@@ -263,7 +263,7 @@ mod tests {
     }
 
     fn area(p: &[[f64; 2]]) -> f64 {
-        0.5 * super::super::geometry::signed_area2(p).abs()
+        crate::polygon::signed_area(p).abs()
     }
 
     #[test]

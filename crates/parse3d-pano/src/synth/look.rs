@@ -266,7 +266,7 @@ impl Look {
             },
             _ => FloorStyle::Carpet { base: pick(rng, &CARPETS) },
         };
-        let area = super::plan::signed_area2(&scene.poly).abs() * 0.5;
+        let area = super::plan::signed_area(&scene.poly).abs();
         let wanted_lights = (1 + (area / 9.0) as usize).min(4);
         let round = rng.random_bool(0.5);
         let half_m = if round { rng.random_range(0.06..0.12) } else { rng.random_range(0.2..0.35) };

@@ -15,44 +15,7 @@
 
 use rand::Rng;
 
-/// Twice the signed area of a polygon: positive when counter-clockwise.
-pub fn signed_area2(poly: &[[f64; 2]]) -> f64 {
-    let n = poly.len();
-    (0..n)
-        .map(|i| {
-            let a = poly[i];
-            let b = poly[(i + 1) % n];
-            a[0] * b[1] - a[1] * b[0]
-        })
-        .sum()
-}
-
-/// Whether point `p` lies strictly inside polygon `poly` (even-odd rule).
-pub fn contains(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
-    let n = poly.len();
-    let mut inside = false;
-    for i in 0..n {
-        let a = poly[i];
-        let b = poly[(i + 1) % n];
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
-}
-
-/// Distance from point `p` to segment `a`–`b`.
-pub fn point_segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1]];
-    let ap = [p[0] - a[0], p[1] - a[1]];
-    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
-    let s = if len2 > 0.0 { ((ap[0] * ab[0] + ap[1] * ab[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    let d = [ap[0] - s * ab[0], ap[1] - s * ab[1]];
-    (d[0] * d[0] + d[1] * d[1]).sqrt()
-}
+pub use parse3d_core::polygon::{contains_point as contains, point_segment_distance, signed_area};
 
 fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
@@ -102,27 +65,14 @@ pub fn min_nonadjacent_edge_distance(poly: &[[f64; 2]]) -> f64 {
 }
 
 /// Whether a polygon is simple: at least 3 finite vertices, no zero-length
-/// edge, no two non-adjacent edges meeting, and no adjacent edges folding back
-/// onto each other.
+/// edge, and simple in the sense of [`parse3d_core::polygon::is_simple`] (no
+/// two non-adjacent edges meeting, no adjacent edges folding back).
 pub fn is_simple(poly: &[[f64; 2]]) -> bool {
     let n = poly.len();
-    if n < 3 || poly.iter().flatten().any(|v| !v.is_finite()) {
-        return false;
-    }
-    for i in 0..n {
-        let a = poly[i];
-        let b = poly[(i + 1) % n];
-        let c = poly[(i + 2) % n];
-        if a == b {
-            return false;
-        }
-        // Adjacent edges may only share their common vertex.
-        let folded = cross(a, b, c) == 0.0 && (b[0] - a[0]) * (c[0] - b[0]) + (b[1] - a[1]) * (c[1] - b[1]) < 0.0;
-        if folded {
-            return false;
-        }
-    }
-    n == 3 || min_nonadjacent_edge_distance(poly) > 0.0
+    n >= 3
+        && poly.iter().flatten().all(|v| v.is_finite())
+        && (0..n).all(|i| poly[i] != poly[(i + 1) % n])
+        && parse3d_core::polygon::is_simple(poly)
 }
 
 /// Whether a polygon is Manhattan: an even number of edges, each parallel to
@@ -209,7 +159,7 @@ fn cut_corner<R: Rng>(rng: &mut R, poly: &[[f64; 2]], min_wall_m: f64) -> Option
     let ok = next.iter().enumerate().all(|(k, &s)| {
         let t = next[(k + 1) % next.len()];
         ((t[0] - s[0]).powi(2) + (t[1] - s[1]).powi(2)).sqrt() >= min_wall_m - 1e-9
-    }) && signed_area2(&next) > 0.0
+    }) && signed_area(&next) > 0.0
         && min_nonadjacent_edge_distance(&next) >= min_wall_m;
     ok.then_some(next)
 }
@@ -261,7 +211,7 @@ mod tests {
     #[test]
     fn geometry_helpers_known_answers() {
         let sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
-        assert_eq!(signed_area2(&sq), 8.0);
+        assert_eq!(signed_area(&sq), 4.0);
         assert!(contains(&sq, [1.0, 1.0]));
         assert!(!contains(&sq, [3.0, 1.0]));
         assert!((distance_to_boundary(&sq, [0.5, 1.0]) - 0.5).abs() < 1e-12);
@@ -284,7 +234,7 @@ mod tests {
             prop_assert_eq!(poly.len(), walls);
             prop_assert!(is_simple(&poly));
             prop_assert!(is_manhattan(&poly, 1e-9));
-            prop_assert!(signed_area2(&poly) > 0.0);
+            prop_assert!(signed_area(&poly) > 0.0);
             prop_assert!(min_nonadjacent_edge_distance(&poly) >= 0.5 - 1e-9);
             for i in 0..walls {
                 let a = poly[i];

@@ -142,7 +142,7 @@ fn untilted_corners_share_columns_and_reproject() {
             assert!(cols.windows(2).all(|p| p[0] < p[1]), "seed {seed}: {cols:?}");
         }
         // The floor polygon is clockwise seen from above (increasing longitude).
-        assert!(plan::signed_area2(&room.floor_xy_m) < 0.0);
+        assert!(plan::signed_area(&room.floor_xy_m) < 0.0);
     }
 }
 

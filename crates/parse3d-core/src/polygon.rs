@@ -10,7 +10,7 @@
 //! and identical inputs are handled exactly.
 //!
 //! ```
-//! use parse3d_layout::polygon::{intersection_area, signed_area};
+//! use parse3d_core::polygon::{intersection_area, signed_area};
 //! let a = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
 //! let b = [[1.0, 1.0], [3.0, 1.0], [3.0, 3.0], [1.0, 3.0]];
 //! assert_eq!(signed_area(&a), 4.0);
@@ -50,7 +50,8 @@ fn lerp(p: [f64; 2], q: [f64; 2], t: f64) -> [f64; 2] {
 }
 
 /// Distance from `m` to the segment `p q`.
-fn dist_to_segment(m: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f64 {
+/// Distance from point `m` to the segment `p`–`q`.
+pub fn point_segment_distance(m: [f64; 2], p: [f64; 2], q: [f64; 2]) -> f64 {
     let d = [q[0] - p[0], q[1] - p[1]];
     let len2 = d[0] * d[0] + d[1] * d[1];
     let t = if len2 > 0.0 { (((m[0] - p[0]) * d[0] + (m[1] - p[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
@@ -126,10 +127,10 @@ fn segments_touch(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64) 
     if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0)) && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0)) {
         return true;
     }
-    dist_to_segment(a, c, d) <= eps
-        || dist_to_segment(b, c, d) <= eps
-        || dist_to_segment(c, a, b) <= eps
-        || dist_to_segment(d, a, b) <= eps
+    point_segment_distance(a, c, d) <= eps
+        || point_segment_distance(b, c, d) <= eps
+        || point_segment_distance(c, a, b) <= eps
+        || point_segment_distance(d, a, b) <= eps
 }
 
 /// Parameters `t` in `(0, 1)` along `p q` where it meets the segment `c d`:
@@ -147,7 +148,7 @@ fn split_params(p: [f64; 2], q: [f64; 2], c: [f64; 2], d: [f64; 2], eps: f64, ou
     let param_of = |x: [f64; 2]| ((x[0] - p[0]) * r[0] + (x[1] - p[1]) * r[1]) / len2;
     // Endpoints of c d lying on p q (covers collinear overlaps and T-junctions).
     for x in [c, d] {
-        if dist_to_segment(x, p, q) <= eps {
+        if point_segment_distance(x, p, q) <= eps {
             out.push(param_of(x));
         }
     }
@@ -170,7 +171,7 @@ fn on_boundary_of(poly: &[[f64; 2]], m: [f64; 2], dir: [f64; 2], eps: f64) -> bo
         let q = poly[(i + 1) % n];
         let e = [q[0] - p[0], q[1] - p[1]];
         let elen = e[0].hypot(e[1]);
-        elen > 0.0 && dist_to_segment(m, p, q) <= eps && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen
+        elen > 0.0 && point_segment_distance(m, p, q) <= eps && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen
     })
 }
 

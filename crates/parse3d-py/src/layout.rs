@@ -1,0 +1,309 @@
+//! The `parse3d._native.layout` submodule: the room `Layout` (metric floor
+//! polygon and heights, `CONVENTIONS.md`, "Room layout frame"), its files,
+//! meshes and maps, the layout metrics and the fitters of network outputs.
+
+use std::path::PathBuf;
+
+use numpy::ndarray::{Array, Array2, IxDyn};
+use numpy::{PyArray, PyArray1, PyArray2, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use parse3d_core::Image;
+use parse3d_layout::fit::{Fit1dParams, Fit2dParams, FitMode, check_1d_shapes, check_2d_shapes};
+use parse3d_layout::formats::{layout_json, read_corners};
+use parse3d_layout::{Layout as Inner, LayoutMetrics};
+
+use crate::convert::layout_err;
+
+/// The ceiling height above the camera of `Layout(...)` when not given, metres
+/// (a 2.8 m room with the default 1.6 m camera height).
+const DEFAULT_CEILING_Z_M: f64 = 1.2;
+
+/// Copies an `N x 2` array-like of numbers (converted to float64).
+fn rows2(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; 2]>> {
+    let expected = || PyValueError::new_err(format!("{what}: expected an N x 2 array of numbers"));
+    let arr = obj.py().import("numpy")?.call_method1("asarray", (obj, "float64")).map_err(|_| expected())?;
+    let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| expected())?;
+    let a = arr.as_array();
+    if a.ncols() != 2 {
+        return Err(PyValueError::new_err(format!("{what}: expected an N x 2 array, found shape {:?}", a.shape())));
+    }
+    Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
+}
+
+/// An `N x 2` float64 numpy array of rows.
+fn array_n2<'py>(py: Python<'py>, rows: &[[f64; 2]]) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    let a = Array2::from_shape_vec((rows.len(), 2), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(PyArray2::from_owned_array(py, a))
+}
+
+/// An [`Image`] of one channel as an `H x W` numpy array.
+fn image_hw<'py, T: numpy::Element>(py: Python<'py>, img: Image<T>) -> PyResult<Bound<'py, PyAny>> {
+    let (w, h) = (img.width(), img.height());
+    let a = Array::from_shape_vec(IxDyn(&[h, w]), img.into_vec())
+        .map_err(|e| PyValueError::new_err(format!("output map of shape [{h}, {w}]: {e}")))?;
+    Ok(PyArray::from_owned_array(py, a).into_any())
+}
+
+/// Parses a fitting mode ("auto", "cuboid" or "general").
+fn mode_of(mode: &str) -> PyResult<FitMode> {
+    mode.parse::<FitMode>().map_err(layout_err)
+}
+
+/// A room layout: a floor polygon `floor_xy_m` (N x 2, metres, corners in the
+/// order of the panorama's label_cor columns) with the floor `camera_height_m`
+/// below the camera and the ceiling `ceiling_z_m` above it
+/// (CONVENTIONS.md, "Room layout frame"). Raises ValueError for fewer than 3
+/// corners, non-finite values or non-positive heights.
+#[pyclass(name = "Layout", module = "parse3d._native.layout", frozen)]
+#[derive(Clone)]
+pub struct Layout {
+    inner: Inner,
+}
+
+#[pymethods]
+impl Layout {
+    #[new]
+    #[pyo3(signature = (floor_xy_m, camera_height_m = 1.6, ceiling_z_m = DEFAULT_CEILING_Z_M))]
+    fn new(floor_xy_m: &Bound<'_, PyAny>, camera_height_m: f64, ceiling_z_m: f64) -> PyResult<Self> {
+        let floor = rows2(floor_xy_m, "floor_xy_m")?;
+        Ok(Self { inner: Inner::new(floor, camera_height_m, ceiling_z_m).map_err(layout_err)? })
+    }
+
+    /// The layout of label_cor corners (N x 2 pixel coordinates of a
+    /// `width x height` panorama, ceiling then floor corner of each wall-wall
+    /// boundary): floor from the floor corners, ceiling from the interquartile
+    /// mean of the per-corner heights (as HorizonNet's post-processing).
+    #[staticmethod]
+    #[pyo3(signature = (corners_px, width = 1024, height = 512, camera_height_m = 1.6))]
+    fn from_corners(
+        corners_px: &Bound<'_, PyAny>,
+        width: usize,
+        height: usize,
+        camera_height_m: f64,
+    ) -> PyResult<Self> {
+        let corners = rows2(corners_px, "corners_px")?;
+        Ok(Self { inner: Inner::from_corners(&corners, width, height, camera_height_m).map_err(layout_err)? })
+    }
+
+    /// Reads a corner file: label_cor `.txt`, or a `.json` layout (HorizonNet
+    /// `uv`, PanoAnnotator or parse3d's layout JSON), and makes the layout
+    /// as `from_corners` does. Raises OSError when the file cannot be read
+    /// and ValueError when it is malformed.
+    #[staticmethod]
+    #[pyo3(signature = (path, width = 1024, height = 512, camera_height_m = 1.6))]
+    fn from_file(path: PathBuf, width: usize, height: usize, camera_height_m: f64) -> PyResult<Self> {
+        let corners = read_corners(&path, width, height).map_err(layout_err)?;
+        Ok(Self { inner: Inner::from_corners(&corners, width, height, camera_height_m).map_err(layout_err)? })
+    }
+
+    /// Floor-plan corners, N x 2 float64, metres.
+    #[getter]
+    fn floor_xy_m<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array_n2(py, &self.inner.floor_xy_m)
+    }
+
+    /// Height of the camera above the floor, metres.
+    #[getter]
+    fn camera_height_m(&self) -> f64 {
+        self.inner.camera_height_m
+    }
+
+    /// Height of the ceiling above the camera, metres.
+    #[getter]
+    fn ceiling_z_m(&self) -> f64 {
+        self.inner.ceiling_z_m
+    }
+
+    /// Floor-to-ceiling height, metres.
+    #[getter]
+    fn room_height_m(&self) -> f64 {
+        self.inner.room_height_m()
+    }
+
+    /// Length of every wall (wall k from corner k to corner k + 1), metres.
+    #[getter]
+    fn wall_lengths_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.wall_lengths_m())
+    }
+
+    /// Floor area, square metres.
+    #[getter]
+    fn floor_area_m2(&self) -> f64 {
+        self.inner.floor_area_m2()
+    }
+
+    /// Number of walls (= corners).
+    #[getter]
+    fn wall_count(&self) -> usize {
+        self.inner.wall_count()
+    }
+
+    /// The label_cor corners (2N x 2: ceiling then floor pixel of every
+    /// floor corner) of the room seen from its camera in a `width x height`
+    /// panorama.
+    #[pyo3(signature = (width = 1024, height = 512))]
+    fn corners<'py>(&self, py: Python<'py>, width: usize, height: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        array_n2(py, &self.inner.to_corners(width, height).map_err(layout_err)?)
+    }
+
+    /// parse3d's metric layout JSON (floor polygon, heights, measurements and
+    /// HorizonNet's `uv`, `z0`, `z1` for a `width x height` panorama).
+    #[pyo3(signature = (width = 1024, height = 512))]
+    fn to_json(&self, width: usize, height: usize) -> PyResult<String> {
+        layout_json::to_string(&self.inner, width, height).map_err(layout_err)
+    }
+
+    /// Writes `to_json(width, height)` to `path` atomically.
+    #[pyo3(signature = (path, width = 1024, height = 512))]
+    fn save_json(&self, path: PathBuf, width: usize, height: usize) -> PyResult<()> {
+        layout_json::write(&path, &self.inner, width, height).map_err(layout_err)
+    }
+
+    /// Writes the room mesh as glb (z up mapped to glTF's y up, see
+    /// CONVENTIONS.md, "Meshes"), textured with `texture` (the panorama,
+    /// H x W x 3 uint8) when given.
+    #[pyo3(signature = (path, texture = None))]
+    fn save_glb(&self, py: Python<'_>, path: PathBuf, texture: Option<PyReadonlyArrayDyn<'_, u8>>) -> PyResult<()> {
+        let tex = match texture {
+            None => None,
+            Some(t) => {
+                let [h, w, 3] = *t.shape() else {
+                    return Err(PyValueError::new_err(format!(
+                        "texture: expected an H x W x 3 uint8 array, found shape {:?}",
+                        t.shape()
+                    )));
+                };
+                let data: Vec<u8> = t.as_array().iter().copied().collect();
+                Some(Image::from_vec(w, h, 3, data).map_err(crate::convert::core_err)?)
+            }
+        };
+        py.detach(|| self.inner.save_glb(&path, tex.as_ref())).map_err(layout_err)
+    }
+
+    /// Writes the room mesh as OBJ (with panorama UVs).
+    fn save_obj(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        py.detach(|| self.inner.save_obj(&path)).map_err(layout_err)
+    }
+
+    /// The depth map (`h x w` float32, metres along each ray, see
+    /// CONVENTIONS.md, "Panorama depth") of the room seen from its camera.
+    fn depth_map<'py>(&self, py: Python<'py>, h: usize, w: usize) -> PyResult<Bound<'py, PyAny>> {
+        let img = py.detach(|| self.inner.depth_map(w, h)).map_err(layout_err)?;
+        image_hw(py, img)
+    }
+
+    /// The surface label map (`h x w` uint8: 0 ceiling, 1 wall, 2 floor as
+    /// `parse3d_layout::maps::Surface`) of the room seen from its camera.
+    fn label_map<'py>(&self, py: Python<'py>, h: usize, w: usize) -> PyResult<Bound<'py, PyAny>> {
+        let img = py.detach(|| self.inner.label_map(w, h)).map_err(layout_err)?;
+        image_hw(py, img)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Layout(walls={}, floor_area_m2={:.3}, camera_height_m={:.3}, ceiling_z_m={:.3})",
+            self.inner.wall_count(),
+            self.inner.floor_area_m2(),
+            self.inner.camera_height_m,
+            self.inner.ceiling_z_m
+        )
+    }
+}
+
+/// label_cor corners of a `Layout` or an N x 2 corner array.
+fn corners_arg(obj: &Bound<'_, PyAny>, what: &str, width: usize, height: usize) -> PyResult<Vec<[f64; 2]>> {
+    if let Ok(l) = obj.cast::<Layout>() {
+        return l.get().inner.to_corners(width, height).map_err(layout_err);
+    }
+    rows2(obj, what)
+}
+
+/// A metrics dict, in percent like `parse3d eval-layout --json`.
+fn metrics_dict<'py>(py: Python<'py>, m: &LayoutMetrics) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("iou3d", 100.0 * m.iou3d)?;
+    d.set_item("iou2d", 100.0 * m.iou2d)?;
+    d.set_item("corner_error", m.corner_error.map(|v| 100.0 * v))?;
+    d.set_item("pixel_error", 100.0 * m.pixel_error)?;
+    d.set_item("rmse", m.rmse_m)?;
+    d.set_item("delta1", m.delta1)?;
+    d.set_item("pred_self_intersecting", m.pred_self_intersecting)?;
+    d.set_item("gt_self_intersecting", m.gt_self_intersecting)?;
+    Ok(d)
+}
+
+/// Evaluates `pred` against `gt` (each a `Layout` or label_cor corners, N x 2
+/// pixels of a `width x height` panorama). Returns a dict like
+/// `parse3d eval-layout --json`: `iou3d`, `iou2d`, `corner_error` (None when
+/// the corner counts differ) and `pixel_error` in percent, `rmse` (metres),
+/// `delta1` (fraction), and the `pred_self_intersecting` /
+/// `gt_self_intersecting` flags.
+#[pyfunction]
+#[pyo3(signature = (pred, gt, width = 1024, height = 512))]
+fn evaluate<'py>(
+    py: Python<'py>,
+    pred: &Bound<'py, PyAny>,
+    gt: &Bound<'py, PyAny>,
+    width: usize,
+    height: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let p = corners_arg(pred, "pred", width, height)?;
+    let g = corners_arg(gt, "gt", width, height)?;
+    let m = py.detach(|| parse3d_layout::evaluate(&p, &g, width, height)).map_err(layout_err)?;
+    metrics_dict(py, &m)
+}
+
+/// Fits a Manhattan room to HorizonNet outputs: `bon` (2 x W float32, ceiling
+/// then floor boundary, radians positive downward, CONVENTIONS.md "HorizonNet
+/// bon") and `cor` (W or 1 x W float32, wall-wall probability after the
+/// sigmoid). `mode` is "auto", "cuboid" or "general".
+#[pyfunction]
+#[pyo3(signature = (bon, cor, mode = "auto", camera_height = 1.6))]
+fn fit_1d(
+    py: Python<'_>,
+    bon: PyReadonlyArrayDyn<'_, f32>,
+    cor: PyReadonlyArrayDyn<'_, f32>,
+    mode: &str,
+    camera_height: f64,
+) -> PyResult<Layout> {
+    check_1d_shapes(bon.shape(), cor.shape()).map_err(layout_err)?;
+    let params = Fit1dParams { mode: mode_of(mode)?, camera_height_m: camera_height, ..Fit1dParams::default() };
+    let b: Vec<f32> = bon.as_array().iter().copied().collect();
+    let c: Vec<f32> = cor.as_array().iter().copied().collect();
+    let fit = py.detach(|| parse3d_layout::fit::fit_1d(&b, &c, &params)).map_err(layout_err)?;
+    Ok(Layout { inner: fit.layout })
+}
+
+/// Fits a Manhattan room to LayoutNet maps: `edges` (3 x H x W float32
+/// boundary probabilities) and `corners` (1 x H x W or H x W float32 corner
+/// probabilities). `mode` is "auto", "cuboid" or "general".
+#[pyfunction]
+#[pyo3(signature = (edges, corners, mode = "auto", camera_height = 1.6))]
+fn fit_2d(
+    py: Python<'_>,
+    edges: PyReadonlyArrayDyn<'_, f32>,
+    corners: PyReadonlyArrayDyn<'_, f32>,
+    mode: &str,
+    camera_height: f64,
+) -> PyResult<Layout> {
+    let (w, h) = check_2d_shapes(edges.shape(), corners.shape()).map_err(layout_err)?;
+    let params = Fit2dParams { mode: mode_of(mode)?, camera_height_m: camera_height, ..Fit2dParams::default() };
+    let e: Vec<f32> = edges.as_array().iter().copied().collect();
+    let c: Vec<f32> = corners.as_array().iter().copied().collect();
+    let fit = py.detach(|| parse3d_layout::fit::fit_2d(&e, &c, w, h, &params)).map_err(layout_err)?;
+    Ok(Layout { inner: fit.layout })
+}
+
+/// Creates the `layout` submodule and adds it to `parent`.
+pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
+    let m = PyModule::new(parent.py(), "layout")?;
+    m.add_class::<Layout>()?;
+    m.add_function(wrap_pyfunction!(evaluate, &m)?)?;
+    m.add_function(wrap_pyfunction!(fit_1d, &m)?)?;
+    m.add_function(wrap_pyfunction!(fit_2d, &m)?)?;
+    parent.add_submodule(&m)
+}

@@ -1,0 +1,18 @@
+"""Room layouts (implemented in Rust): the metric ``Layout``, its files,
+meshes and maps, the layout metrics and the fitters of network outputs.
+
+Frames and units: see CONVENTIONS.md ("Room layout frame", "Panorama
+(equirectangular) frame", "HorizonNet bon").
+
+>>> from parse3d import layout
+>>> room = layout.Layout([[-2.0, -1.5], [-2.0, 2.5], [3.0, 2.5], [3.0, -1.5]], 1.6, 1.2)
+>>> round(room.floor_area_m2, 6), room.wall_count
+(20.0, 4)
+>>> round(layout.evaluate(room, room)["iou3d"], 6)
+100.0
+"""
+
+from ._native import layout as _layout
+
+__all__ = [name for name in dir(_layout) if not name.startswith("_")]
+globals().update({name: getattr(_layout, name) for name in __all__})

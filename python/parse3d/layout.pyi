@@ -1,0 +1,77 @@
+"""Type stubs of parse3d.layout."""
+
+import os
+
+import numpy as np
+import numpy.typing as npt
+
+class Layout:
+    """A room: floor polygon ``floor_xy_m`` (N x 2, metres, label_cor column
+    order), the floor ``camera_height_m`` below the camera and the ceiling
+    ``ceiling_z_m`` above it (CONVENTIONS.md, "Room layout frame")."""
+
+    def __init__(
+        self, floor_xy_m: npt.ArrayLike, camera_height_m: float = 1.6, ceiling_z_m: float = 1.2
+    ) -> None: ...
+    @staticmethod
+    def from_corners(
+        corners_px: npt.ArrayLike, width: int = 1024, height: int = 512, camera_height_m: float = 1.6
+    ) -> Layout:
+        """The layout of label_cor corners (2N x 2 pixels, ceiling then floor corner)."""
+    @staticmethod
+    def from_file(
+        path: str | os.PathLike[str], width: int = 1024, height: int = 512, camera_height_m: float = 1.6
+    ) -> Layout:
+        """Reads a label_cor ``.txt`` or a layout ``.json`` (HorizonNet, PanoAnnotator, parse3d)."""
+    @property
+    def floor_xy_m(self) -> npt.NDArray[np.float64]:
+        """Floor-plan corners, N x 2, metres."""
+    @property
+    def camera_height_m(self) -> float:
+        """Camera height above the floor, metres."""
+    @property
+    def ceiling_z_m(self) -> float:
+        """Ceiling height above the camera, metres."""
+    @property
+    def room_height_m(self) -> float:
+        """Floor-to-ceiling height, metres."""
+    @property
+    def wall_lengths_m(self) -> npt.NDArray[np.float64]:
+        """Length of wall k (corner k to corner k + 1), metres."""
+    @property
+    def floor_area_m2(self) -> float:
+        """Floor area, square metres."""
+    @property
+    def wall_count(self) -> int:
+        """Number of walls (= corners)."""
+    def corners(self, width: int = 1024, height: int = 512) -> npt.NDArray[np.float64]:
+        """label_cor corners (2N x 2 pixels) of the room seen from its camera."""
+    def to_json(self, width: int = 1024, height: int = 512) -> str:
+        """parse3d's metric layout JSON, with HorizonNet's ``uv``, ``z0``, ``z1``."""
+    def save_json(self, path: str | os.PathLike[str], width: int = 1024, height: int = 512) -> None:
+        """Writes ``to_json`` atomically."""
+    def save_glb(self, path: str | os.PathLike[str], texture: npt.NDArray[np.uint8] | None = None) -> None:
+        """Writes the room mesh as glb, textured with an H x W x 3 uint8 panorama when given."""
+    def save_obj(self, path: str | os.PathLike[str]) -> None:
+        """Writes the room mesh as OBJ (with panorama UVs)."""
+    def depth_map(self, h: int, w: int) -> npt.NDArray[np.float32]:
+        """h x w ray-length depth (metres) of the room seen from its camera."""
+    def label_map(self, h: int, w: int) -> npt.NDArray[np.uint8]:
+        """h x w surface labels: 0 ceiling, 1 wall, 2 floor."""
+
+def evaluate(
+    pred: Layout | npt.ArrayLike, gt: Layout | npt.ArrayLike, width: int = 1024, height: int = 512
+) -> dict[str, float | bool | None]:
+    """Layout metrics like ``parse3d eval-layout --json``: iou3d, iou2d,
+    corner_error (None when corner counts differ), pixel_error in percent;
+    rmse (metres); delta1; pred_self_intersecting, gt_self_intersecting."""
+
+def fit_1d(
+    bon: npt.NDArray[np.float32], cor: npt.NDArray[np.float32], mode: str = "auto", camera_height: float = 1.6
+) -> Layout:
+    """Fits a Manhattan room to HorizonNet ``bon`` (2 x W) and ``cor`` (W or 1 x W)."""
+
+def fit_2d(
+    edges: npt.NDArray[np.float32], corners: npt.NDArray[np.float32], mode: str = "auto", camera_height: float = 1.6
+) -> Layout:
+    """Fits a Manhattan room to LayoutNet ``edges`` (3 x H x W) and ``corners`` (1 x H x W or H x W)."""

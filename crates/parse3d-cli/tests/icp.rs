@@ -17,7 +17,7 @@ fn box_points(n: usize) -> Vec<[f32; 3]> {
             let face = (next() * 6.0) as usize % 6;
             let axis = face / 2;
             let mut p = [next() * size[0], next() * size[1], next() * size[2]];
-            p[axis] = if face % 2 == 0 { 0.0 } else { size[axis] };
+            p[axis] = if face.is_multiple_of(2) { 0.0 } else { size[axis] };
             p
         })
         .collect()

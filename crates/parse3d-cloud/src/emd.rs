@@ -400,7 +400,7 @@ mod tests {
             }
             for i in 0..k {
                 heap(k - 1, perm, n, cost, best);
-                if k % 2 == 0 { perm.swap(i, k - 1) } else { perm.swap(0, k - 1) }
+                if k.is_multiple_of(2) { perm.swap(i, k - 1) } else { perm.swap(0, k - 1) }
             }
         }
         heap(n, &mut perm, n, &cost, &mut best);

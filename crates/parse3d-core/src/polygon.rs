@@ -171,7 +171,9 @@ fn on_boundary_of(poly: &[[f64; 2]], m: [f64; 2], dir: [f64; 2], eps: f64) -> bo
         let q = poly[(i + 1) % n];
         let e = [q[0] - p[0], q[1] - p[1]];
         let elen = e[0].hypot(e[1]);
-        elen > 0.0 && point_segment_distance(m, p, q) <= eps && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen
+        elen > 0.0
+            && point_segment_distance(m, p, q) <= eps
+            && (e[0] * dir[1] - e[1] * dir[0]).abs() <= 1e-9 * elen * dlen
     })
 }
 

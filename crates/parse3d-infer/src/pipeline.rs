@@ -483,10 +483,10 @@ pub fn run_batch(
         }
     });
     let mut results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    if results.len() < inputs.len() {
-        if let Some(e) = load_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
-            return Err(e);
-        }
+    if results.len() < inputs.len()
+        && let Some(e) = load_error.into_inner().unwrap_or_else(|p| p.into_inner())
+    {
+        return Err(e);
     }
     let order: std::collections::HashMap<&Path, usize> =
         inputs.iter().enumerate().map(|(i, p)| (p.as_path(), i)).collect();

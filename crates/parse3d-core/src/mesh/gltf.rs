@@ -224,7 +224,7 @@ pub fn encode_glb(mesh: &TriMesh, texture: Option<&Image<u8>>) -> Result<Vec<u8>
     let mut bin: Vec<u8> = Vec::new();
     let mut views: Vec<Value> = Vec::new();
     let mut push_view = |bin: &mut Vec<u8>, data: &[u8], target: Option<u32>| -> usize {
-        while bin.len() % 4 != 0 {
+        while !bin.len().is_multiple_of(4) {
             bin.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": bin.len(), "byteLength": data.len()});
@@ -281,7 +281,7 @@ pub fn encode_glb(mesh: &TriMesh, texture: Option<&Image<u8>>) -> Result<Vec<u8>
             .insert("samplers".into(), json!([{"magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071}]));
         extra.insert("textures".into(), json!([{"sampler": 0, "source": 0}]));
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let mut doc = json!({

@@ -272,10 +272,10 @@ impl Look {
         let half_m = if round { rng.random_range(0.06..0.12) } else { rng.random_range(0.2..0.35) };
         let mut lights = Vec::with_capacity(wanted_lights);
         for _ in 0..wanted_lights {
-            if let Some(xy) = super::plan::random_interior_point(rng, &scene.poly, 0.8, 200) {
-                if lights.iter().all(|l: &Light| (l.xy[0] - xy[0]).hypot(l.xy[1] - xy[1]) > 1.2) {
-                    lights.push(Light { xy, half_m, round });
-                }
+            if let Some(xy) = super::plan::random_interior_point(rng, &scene.poly, 0.8, 200)
+                && lights.iter().all(|l: &Light| (l.xy[0] - xy[0]).hypot(l.xy[1] - xy[1]) > 1.2)
+            {
+                lights.push(Light { xy, half_m, round });
             }
         }
         let boxes = scene

@@ -95,7 +95,7 @@ impl SynthOptions {
     pub fn validate(&self) -> Result<(), PanoError> {
         let bad =
             |what: &str, detail: String| Err(PanoError::Core(CoreError::invalid(format!("synth {what}"), detail)));
-        if self.width < 16 || self.width > 16384 || self.width % 2 != 0 {
+        if self.width < 16 || self.width > 16384 || !self.width.is_multiple_of(2) {
             return bad("width", format!("must be even and in [16, 16384], got {}", self.width));
         }
         for (name, walls) in [("min_walls", self.min_walls), ("max_walls", self.max_walls)] {

@@ -79,7 +79,7 @@ pub fn is_simple(poly: &[[f64; 2]]) -> bool {
 /// the x or the y axis within `tol` metres, alternating between the two.
 pub fn is_manhattan(poly: &[[f64; 2]], tol: f64) -> bool {
     let n = poly.len();
-    if n < 4 || n % 2 != 0 {
+    if n < 4 || !n.is_multiple_of(2) {
         return false;
     }
     let along_x = |i: usize| {

@@ -263,7 +263,7 @@ proptest! {
         };
         let room = generate(seed, &opts).unwrap();
         let n = room.wall_count();
-        prop_assert!((min_walls..=max_walls).contains(&n) && n % 2 == 0);
+        prop_assert!((min_walls..=max_walls).contains(&n) && n.is_multiple_of(2));
         prop_assert!(plan::is_simple(&room.floor_xy_m));
         let aligned: Vec<[f64; 2]> = room.floor_xy_m.iter().map(|p| {
             let q = room.aligned_from_level() * Vector3::new(p[0], p[1], 0.0);

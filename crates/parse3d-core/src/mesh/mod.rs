@@ -115,6 +115,41 @@ pub fn save_mesh(mesh: &TriMesh, path: &Path) -> Result<(), CoreError> {
 }
 
 impl TriMesh {
+    /// The closed axis-aligned box `[lo, hi]` (metres): 8 vertices and 12
+    /// triangles wound counter-clockwise seen from outside.
+    ///
+    /// ```
+    /// let b = parse3d_core::TriMesh::cuboid([0.0; 3], [1.0, 2.0, 3.0]);
+    /// assert_eq!((b.positions.len(), b.triangles.len()), (8, 12));
+    /// assert_eq!(b.bounds(), Some(([0.0; 3], [1.0, 2.0, 3.0])));
+    /// ```
+    pub fn cuboid(lo: [f32; 3], hi: [f32; 3]) -> Self {
+        let positions = (0..8)
+            .map(|i| {
+                [
+                    if i & 1 == 0 { lo[0] } else { hi[0] },
+                    if i & 2 == 0 { lo[1] } else { hi[1] },
+                    if i & 4 == 0 { lo[2] } else { hi[2] },
+                ]
+            })
+            .collect();
+        let triangles = vec![
+            [0, 2, 1],
+            [1, 2, 3],
+            [4, 5, 6],
+            [5, 7, 6],
+            [0, 1, 4],
+            [1, 5, 4],
+            [2, 6, 3],
+            [3, 6, 7],
+            [0, 4, 2],
+            [2, 4, 6],
+            [1, 3, 5],
+            [3, 7, 5],
+        ];
+        Self { positions, triangles, normals: None, uvs: None }
+    }
+
     /// A mesh without normals or UVs, validated by [`TriMesh::validate`].
     pub fn new(positions: Vec<[f32; 3]>, triangles: Vec<[u32; 3]>) -> Result<Self, CoreError> {
         let m = Self { positions, triangles, normals: None, uvs: None };

@@ -7,30 +7,7 @@ use super::*;
 
 /// A closed box `[lo, hi]` with outward-facing triangles.
 fn cuboid(lo: [f32; 3], hi: [f32; 3]) -> TriMesh {
-    let positions = (0..8)
-        .map(|i| {
-            [
-                if i & 1 == 0 { lo[0] } else { hi[0] },
-                if i & 2 == 0 { lo[1] } else { hi[1] },
-                if i & 4 == 0 { lo[2] } else { hi[2] },
-            ]
-        })
-        .collect();
-    let triangles = vec![
-        [0, 2, 1],
-        [1, 2, 3],
-        [4, 5, 6],
-        [5, 7, 6],
-        [0, 1, 4],
-        [1, 5, 4],
-        [2, 6, 3],
-        [3, 6, 7],
-        [0, 4, 2],
-        [2, 4, 6],
-        [1, 3, 5],
-        [3, 7, 5],
-    ];
-    TriMesh::new(positions, triangles).unwrap()
+    TriMesh::cuboid(lo, hi)
 }
 
 /// A UV sphere of `n` segments.

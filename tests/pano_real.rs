@@ -76,36 +76,63 @@ fn floor_rays(path: &Path, x_scale: f64, w: usize, h: usize) -> Vec<Vector3<f64>
         .collect()
 }
 
-/// Horizontal wall directions and lengths (m, camera 1 m above the floor)
-/// from floor corner rays, in the untilted frame.
-fn walls(floor: &[Vector3<f64>]) -> Vec<(Vector3<f64>, f64)> {
-    let pts: Vec<Vector3<f64>> = floor.iter().filter(|r| r.z < -0.05).map(|r| r * (-1.0 / r.z)).collect();
+/// Horizontal wall directions (in the untilted frame) and lengths (m, camera
+/// 1 m above the floor) from floor corner rays, with the floor taken
+/// perpendicular to the panorama's true up `up0`: the published panoramas are
+/// only roughly levelled, and intersecting their corner rays with the plane
+/// z = −1 instead would skew far walls by up to a few degrees.
+fn walls(floor: &[Vector3<f64>], up0: &Vector3<f64>) -> Vec<(Vector3<f64>, f64)> {
+    let level = Rotation3::rotation_between(up0, &Vector3::z()).unwrap_or_else(Rotation3::identity);
+    let pts: Vec<Vector3<f64>> =
+        floor.iter().map(|r| level * r).filter(|r| r.z < -0.05).map(|r| r * (-1.0 / r.z)).collect();
     (0..pts.len())
         .filter_map(|k| {
             let d = pts[(k + 1) % pts.len()] - pts[k];
             let len = d.norm();
-            (len > 1e-6 && pts.len() >= 3).then(|| (d / len, len))
+            (len > 1e-6 && pts.len() >= 3).then(|| (level.inverse() * (d / len), len))
         })
         .collect()
 }
 
-/// The walls of the ground truth's own Manhattan frame: those within 5° (mod
-/// 90°) of the length-weighted dominant wall orientation. ZInD rooms have
-/// genuinely non-Manhattan walls, which no Manhattan alignment can make
-/// axis-parallel; they are left out (and counted) by this test of the
-/// ground truth alone, independently of the alignment under test.
-fn manhattan_walls(walls: &[(Vector3<f64>, f64)]) -> (Vec<(Vector3<f64>, f64)>, usize) {
-    let quarter = |d: &Vector3<f64>| d.y.atan2(d.x).to_degrees().rem_euclid(90.0);
-    let dist = |a: f64, b: f64| {
-        let d = (a - b).rem_euclid(90.0);
-        d.min(90.0 - d)
+/// The ground truth's own Manhattan frame and the walls that agree with it.
+struct GtWalls {
+    /// The label's Manhattan x axis (unit, horizontal in the levelled frame, expressed in the untilted frame):
+    /// the length-weighted mean orientation (mod 90°) of the walls within 5° of the dominant one.
+    frame_x: Vector3<f64>,
+    /// Walls within 2° of that frame: the ones a Manhattan alignment can be held to.
+    consistent: Vec<(Vector3<f64>, f64)>,
+    /// Walls more than 5° off it: genuinely non-Manhattan (ZInD has such rooms).
+    non_manhattan: usize,
+    /// Walls 2°-5° off it: the label's corners disagree with its own other walls by that much (far or short
+    /// walls whose corner pixels are a few pixels off).
+    inconsistent: usize,
+}
+
+/// Splits walls (directions in the untilted frame) by how well they agree with the label's own Manhattan frame,
+/// estimated from the label alone, independently of the alignment under test.
+fn gt_walls(walls: &[(Vector3<f64>, f64)], up0: &Vector3<f64>) -> Option<GtWalls> {
+    let level = Rotation3::rotation_between(up0, &Vector3::z()).unwrap_or_else(Rotation3::identity);
+    let quarter = |d: &Vector3<f64>| {
+        let l = level * d;
+        l.y.atan2(l.x).to_degrees().rem_euclid(90.0)
     };
-    let support = |c: f64| walls.iter().filter(|(d, _)| dist(quarter(d), c) < 5.0).map(|(_, l)| l).sum::<f64>();
-    let Some(mode) = walls.iter().map(|(d, _)| quarter(d)).max_by(|a, b| support(*a).total_cmp(&support(*b))) else {
-        return (Vec::new(), 0);
-    };
-    let (keep, drop): (Vec<_>, Vec<_>) = walls.iter().partition(|(d, _)| dist(quarter(d), mode) < 5.0);
-    (keep, drop.len())
+    // Signed difference a − b folded into [−45°, 45°).
+    let diff = |a: f64, b: f64| (a - b + 45.0).rem_euclid(90.0) - 45.0;
+    let support = |c: f64| walls.iter().filter(|(d, _)| diff(quarter(d), c).abs() < 5.0).map(|(_, l)| l).sum::<f64>();
+    let mode = walls.iter().map(|(d, _)| quarter(d)).max_by(|a, b| support(*a).total_cmp(&support(*b)))?;
+    let near: Vec<_> = walls.iter().filter(|(d, _)| diff(quarter(d), mode).abs() < 5.0).collect();
+    let total: f64 = near.iter().map(|(_, l)| l).sum();
+    let theta = mode + near.iter().map(|(d, l)| diff(quarter(d), mode) * l).sum::<f64>() / total.max(1e-12);
+    let frame_x = level.inverse() * Vector3::new(theta.to_radians().cos(), theta.to_radians().sin(), 0.0);
+    let mut out = GtWalls { frame_x, consistent: Vec::new(), non_manhattan: 0, inconsistent: 0 };
+    for w in walls {
+        match diff(quarter(&w.0), theta).abs() {
+            e if e <= 2.0 => out.consistent.push(*w),
+            e if e <= 5.0 => out.inconsistent += 1,
+            _ => out.non_manhattan += 1,
+        }
+    }
+    Some(out)
 }
 
 /// Angle between a direction and the nearest of ±x, ±y, degrees.
@@ -135,7 +162,9 @@ struct Figures {
     trials: usize,
     up_errors_deg: Vec<f64>,
     wall_errors_deg: Vec<f64>,
+    frame_errors_deg: Vec<f64>,
     non_manhattan_walls: usize,
+    inconsistent_walls: usize,
     untilted_up_from_z_deg: Vec<f64>,
     failures: Vec<String>,
 }
@@ -156,10 +185,11 @@ fn run_real(tilts: usize) -> Option<Figures> {
         };
         let up0 = up_of(&base.aligned_from_input);
         fig.untilted_up_from_z_deg.push(angle_deg(&up0, &Vector3::z()));
-        let gt_walls = case.label_cor.as_ref().map(|p| {
-            let (keep, dropped) = manhattan_walls(&walls(&floor_rays(p, case.x_scale, img.width(), img.height())));
-            fig.non_manhattan_walls += dropped;
-            keep
+        let gt = case.label_cor.as_ref().and_then(|p| {
+            let gt = gt_walls(&walls(&floor_rays(p, case.x_scale, img.width(), img.height()), &up0), &up0)?;
+            fig.non_manhattan_walls += gt.non_manhattan;
+            fig.inconsistent_walls += gt.inconsistent;
+            Some(gt)
         });
         for _ in 0..tilts {
             let t = random_tilt(&mut rng, 15.0);
@@ -175,8 +205,11 @@ fn run_real(tilts: usize) -> Option<Figures> {
             fig.up_errors_deg.push(angle_deg(&up_of(&a.aligned_from_input), &(t * up0)));
             // Walls shorter than half the camera height have directions too
             // imprecise (corner pixels) to score.
-            for (w, _) in gt_walls.iter().flatten().filter(|(_, len)| *len >= 0.5) {
-                fig.wall_errors_deg.push(off_axis_deg(&(a.aligned_from_input * (t * w))));
+            if let Some(gt) = &gt {
+                fig.frame_errors_deg.push(off_axis_deg(&(a.aligned_from_input * (t * gt.frame_x))));
+                for (w, _) in gt.consistent.iter().filter(|(_, len)| *len >= 0.5) {
+                    fig.wall_errors_deg.push(off_axis_deg(&(a.aligned_from_input * (t * w))));
+                }
             }
         }
     }
@@ -198,16 +231,16 @@ fn check(fig: &Figures) {
     let up_ok = fig.up_errors_deg.iter().filter(|&&e| e <= 1.0).count();
     assert_eq!(up_ok, fig.up_errors_deg.len(), "up errors (deg) > 1°: {:?}", fig.up_errors_deg);
     assert!(!fig.wall_errors_deg.is_empty());
-    // Ground-truth wall directions come from floor-corner rows, whose pixel
-    // precision limits them to a few degrees on far or short walls (the same
-    // wall is off by the same amount under every tilt); the bulk must be
-    // within 2°.
+    // Every wall that agrees with its own label's Manhattan frame (within 2°) ends up within 2° of ±x/±y, and
+    // the recovered frame matches the label's own (a length-weighted mean of its walls) within 2° too.
     let walls_ok = fig.wall_errors_deg.iter().filter(|&&e| e <= 2.0).count();
-    assert!(
-        walls_ok * 100 >= 90 * fig.wall_errors_deg.len(),
-        "only {walls_ok} of {} walls within 2° of ±x/±y",
-        fig.wall_errors_deg.len()
-    );
+    assert_eq!(walls_ok, fig.wall_errors_deg.len(), "walls off ±x/±y by > 2°: {:?}", {
+        let mut bad: Vec<_> = fig.wall_errors_deg.iter().filter(|&&e| e > 2.0).collect();
+        bad.sort_by(|a, b| b.total_cmp(a));
+        bad
+    });
+    let frame_max = percentile(&fig.frame_errors_deg, 1.0);
+    assert!(frame_max <= 2.0, "label frame recovered {frame_max:.2}° off");
     assert!(percentile(&fig.wall_errors_deg, 0.5) <= 1.0, "median wall error above 1°");
 }
 
@@ -223,17 +256,20 @@ fn real_panoramas_full_figure() {
     let Some(fig) = run_real(10) else { return };
     let walls_ok = fig.wall_errors_deg.iter().filter(|&&e| e <= 2.0).count();
     println!(
-        "real: {} tilted trials, up error median {:.3}° p95 {:.3}° max {:.3}°; walls {} scored, {} within 2°, median {:.3}° p95 {:.3}° max {:.3}°, {} non-Manhattan (per panorama, not scored); untilted up from +z median {:.2}° max {:.2}°; failures {:?}",
+        "real: {} tilted trials, up error median {:.3}° p95 {:.3}° max {:.3}°; label frame error median {:.3}° max {:.3}°; walls {} scored, {} within 2°, median {:.3}° p95 {:.3}° max {:.3}°; not scored (per panorama): {} non-Manhattan (> 5° off the label's frame), {} inconsistent (2°-5° off it); untilted up from +z median {:.2}° max {:.2}°; failures {:?}",
         fig.trials,
         percentile(&fig.up_errors_deg, 0.5),
         percentile(&fig.up_errors_deg, 0.95),
         percentile(&fig.up_errors_deg, 1.0),
+        percentile(&fig.frame_errors_deg, 0.5),
+        percentile(&fig.frame_errors_deg, 1.0),
         fig.wall_errors_deg.len(),
         walls_ok,
         percentile(&fig.wall_errors_deg, 0.5),
         percentile(&fig.wall_errors_deg, 0.95),
         percentile(&fig.wall_errors_deg, 1.0),
         fig.non_manhattan_walls,
+        fig.inconsistent_walls,
         percentile(&fig.untilted_up_from_z_deg, 0.5),
         percentile(&fig.untilted_up_from_z_deg, 1.0),
         fig.failures

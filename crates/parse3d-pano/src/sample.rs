@@ -40,7 +40,23 @@ pub trait Sample: Copy + Send + Sync + Default + 'static {
     fn from_f32(v: f32) -> Self;
     /// The index of the first NaN or infinite value of `values`, if any.
     fn first_non_finite(values: &[Self]) -> Option<usize>;
+
+    /// Blends four pixels with bilinear weights `fx` (toward `p10`/`p11`) and `fy` (toward `p01`/`p11`), both in
+    /// `[0, 1]`, into `out` (`out.len()` values). The default interpolates in `f32`.
+    #[inline(always)]
+    fn blend4(p00: &[Self], p10: &[Self], p01: &[Self], p11: &[Self], fx: f32, fy: f32, out: &mut [Self]) {
+        let w00 = (1.0 - fx) * (1.0 - fy);
+        let w10 = fx * (1.0 - fy);
+        let w01 = (1.0 - fx) * fy;
+        let w11 = fx * fy;
+        for ((((o, a), b), c), d) in out.iter_mut().zip(p00).zip(p10).zip(p01).zip(p11) {
+            *o = Self::from_f32(w00 * a.to_f32() + w10 * b.to_f32() + w01 * c.to_f32() + w11 * d.to_f32());
+        }
+    }
 }
+
+/// Fractional bits of the fixed-point bilinear weights of `u8` images: positions are resolved to 1/2048 pixel.
+const U8_WEIGHT_BITS: u32 = 11;
 
 impl Sample for u8 {
     #[inline(always)]
@@ -56,6 +72,24 @@ impl Sample for u8 {
 
     fn first_non_finite(_values: &[Self]) -> Option<usize> {
         None
+    }
+
+    /// Fixed-point bilinear blend: weights in 1/2048 steps per axis, exact integer sums, rounded to nearest
+    /// (within one level of the `f32` blend, and several times cheaper than four `u8` → `f32` conversions per
+    /// channel). A NaN weight counts as 0.
+    #[inline(always)]
+    fn blend4(p00: &[Self], p10: &[Self], p01: &[Self], p11: &[Self], fx: f32, fy: f32, out: &mut [Self]) {
+        const ONE: u32 = 1 << U8_WEIGHT_BITS;
+        // `as` saturates (and maps NaN to 0), so the weights stay in [0, ONE].
+        let wx = ((fx * ONE as f32 + 0.5) as u32).min(ONE);
+        let wy = ((fy * ONE as f32 + 0.5) as u32).min(ONE);
+        let (w00, w10) = ((ONE - wx) * (ONE - wy), wx * (ONE - wy));
+        let (w01, w11) = ((ONE - wx) * wy, wx * wy);
+        let half = 1u32 << (2 * U8_WEIGHT_BITS - 1);
+        for ((((o, &a), &b), &c), &d) in out.iter_mut().zip(p00).zip(p10).zip(p01).zip(p11) {
+            let v = w00 * a as u32 + w10 * b as u32 + w01 * c as u32 + w11 * d as u32 + half;
+            *o = (v >> (2 * U8_WEIGHT_BITS)) as u8;
+        }
     }
 }
 
@@ -76,16 +110,10 @@ impl Sample for f32 {
 }
 
 /// Blends four pixels with bilinear weights `fx` (toward the `*1*` column)
-/// and `fy` (toward the `*_1` row) into `out`.
+/// and `fy` (toward the `*_1` row) into `out`, by [`Sample::blend4`].
 #[inline(always)]
 pub(crate) fn blend4<T: Sample>(p00: &[T], p10: &[T], p01: &[T], p11: &[T], fx: f32, fy: f32, out: &mut [T]) {
-    let w00 = (1.0 - fx) * (1.0 - fy);
-    let w10 = fx * (1.0 - fy);
-    let w01 = (1.0 - fx) * fy;
-    let w11 = fx * fy;
-    for ((((o, a), b), c), d) in out.iter_mut().zip(p00).zip(p10).zip(p01).zip(p11) {
-        *o = T::from_f32(w00 * a.to_f32() + w10 * b.to_f32() + w01 * c.to_f32() + w11 * d.to_f32());
-    }
+    T::blend4(p00, p10, p01, p11, fx, fy, out);
 }
 
 /// Row index and weight of a continuous row `py` clamped to `[0, h − 1]`.
@@ -115,18 +143,17 @@ pub fn bilinear_equirect<T: Sample>(img: &Image<T>, px: f64, py: f64, out: &mut 
         out.fill(T::default());
         return;
     }
-    let x0f = px.floor();
-    let fx = (px - x0f) as f32;
-    // Coordinates from the projections lie within one turn; avoid the integer division then.
-    let x0 = x0f as i64;
-    let wi = w as i64;
-    let x0 = if (0..wi).contains(&x0) {
-        x0
-    } else if (-wi..0).contains(&x0) {
-        x0 + wi
+    // Coordinates from the projections lie within one turn; wrap the rest (and NaN, which stays NaN) by the
+    // floating-point remainder, as the row gather does.
+    let wf = w as f64;
+    let (x0, fx) = if (-1.0..wf).contains(&px) {
+        let x0f = px.floor();
+        (if x0f < 0.0 { w - 1 } else { x0f as usize }, (px - x0f) as f32)
     } else {
-        x0.rem_euclid(wi)
-    } as usize;
+        let xw = px.rem_euclid(wf);
+        let x0 = (xw as usize).min(w - 1);
+        (x0, (xw - x0 as f64) as f32)
+    };
     let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
     let (y0, y1, fy) = clamped_axis(py, h);
     let data = img.data();
@@ -242,12 +269,61 @@ pub(crate) struct RowScratch {
     pub(crate) px: Vec<f32>,
     /// Continuous panorama rows.
     pub(crate) py: Vec<f32>,
+    /// Bilinear taps of `px`, `py`.
+    taps: Taps,
+}
+
+/// The four bilinear taps of a row of sample positions: left and right columns, top and bottom row offsets
+/// (`row · w`), and the weights toward the right column and the bottom row.
+struct Taps {
+    x0: Vec<u32>,
+    x1: Vec<u32>,
+    r0: Vec<u32>,
+    r1: Vec<u32>,
+    fx: Vec<f32>,
+    fy: Vec<f32>,
+}
+
+impl Taps {
+    fn new(n: usize) -> Self {
+        Self { x0: vec![0; n], x1: vec![0; n], r0: vec![0; n], r1: vec![0; n], fx: vec![0.0; n], fy: vec![0.0; n] }
+    }
+
+    /// Fills the taps of the positions `px`, `py` on a `w x h` panorama (columns wrap, rows clamp) in one
+    /// branch-free, vectorisable pass. Returns false, leaving the taps unusable, when some column lies outside
+    /// `[−1, w)` or is NaN (the projections never give one); the caller then samples pixel by pixel.
+    fn fill(&mut self, px: &[f32], py: &[f32], w: usize, h: usize) -> bool {
+        let (wu, hu) = (w as u32, h as u32);
+        let (wf1, ymax) = ((w + 1) as f32, (h - 1) as f32);
+        let mut all_in = true;
+        let outs = self.x0.iter_mut().zip(self.x1.iter_mut()).zip(self.r0.iter_mut().zip(self.r1.iter_mut()));
+        let outs = outs.zip(self.fx.iter_mut().zip(self.fy.iter_mut()));
+        for ((&x, &y), (((x0, x1), (r0, r1)), (fx, fy))) in px.iter().zip(py).zip(outs) {
+            // Shifted by one column so that truncation is the floor for every column >= -1.
+            let xs = x + 1.0;
+            all_in &= xs >= 0.0 && xs < wf1;
+            let x0p = xs as u32;
+            *fx = xs - x0p as f32;
+            let c0 = if x0p == 0 { wu - 1 } else { x0p - 1 };
+            let c0 = if c0 < wu { c0 } else { wu - 1 };
+            *x0 = c0;
+            *x1 = if c0 + 1 == wu { 0 } else { c0 + 1 };
+            // NaN compares false both ways and ends up at 0; truncation is the floor of the clamped row.
+            let yc = if y > 0.0 { if y < ymax { y } else { ymax } } else { 0.0 };
+            let y0 = yc as u32;
+            *fy = yc - y0 as f32;
+            *r0 = y0 * wu;
+            *r1 = if y0 + 1 < hu { y0 + 1 } else { y0 } * wu;
+        }
+        all_in
+    }
 }
 
 impl RowScratch {
     /// Scratch for rows of `n` pixels.
     pub(crate) fn new(n: usize) -> Self {
-        Self { x: vec![0.0; n], y: vec![0.0; n], z: vec![0.0; n], px: vec![0.0; n], py: vec![0.0; n] }
+        let taps = Taps::new(n);
+        Self { x: vec![0.0; n], y: vec![0.0; n], z: vec![0.0; n], px: vec![0.0; n], py: vec![0.0; n], taps }
     }
 
     /// First pass: the panorama coordinates of the rays in `x`, `y`, `z`
@@ -256,8 +332,33 @@ impl RowScratch {
     /// those coordinates into `out` (one pixel of `img.channels()` values per
     /// ray).
     pub(crate) fn project_and_gather<T: Sample>(&mut self, img: &Image<T>, out: &mut [T]) {
-        px_from_rays_row(&self.x, &self.y, &self.z, img.width(), img.height(), &mut self.px, &mut self.py);
-        gather_equirect_row(img, &self.px, &self.py, out);
+        let (w, h) = (img.width(), img.height());
+        px_from_rays_row(&self.x, &self.y, &self.z, w, h, &mut self.px, &mut self.py);
+        if w == 0 || h == 0 || img.channels() == 0 || !self.taps.fill(&self.px, &self.py, w, h) {
+            gather_equirect_row(img, &self.px, &self.py, out);
+            return;
+        }
+        match img.channels() {
+            1 => gather_taps::<T, 1>(img, &self.taps, out),
+            3 => gather_taps::<T, 3>(img, &self.taps, out),
+            4 => gather_taps::<T, 4>(img, &self.taps, out),
+            _ => gather_taps::<T, 0>(img, &self.taps, out),
+        }
+    }
+}
+
+/// The bilinear samples of `img` at the filled `taps` into `out` (`N` channels, or any count for `N = 0`).
+#[inline(always)]
+fn gather_taps<T: Sample, const N: usize>(img: &Image<T>, taps: &Taps, out: &mut [T]) {
+    let c = if N == 0 { img.channels() } else { N };
+    let data = img.data();
+    let at = |k: usize| &data[k * c..k * c + c];
+    let cols = taps.x0.iter().zip(&taps.x1);
+    let rows = taps.r0.iter().zip(&taps.r1);
+    let weights = taps.fx.iter().zip(&taps.fy);
+    for (((o, (&x0, &x1)), (&r0, &r1)), (&fx, &fy)) in out.chunks_exact_mut(c).zip(cols).zip(rows).zip(weights) {
+        let (x0, x1, r0, r1) = (x0 as usize, x1 as usize, r0 as usize, r1 as usize);
+        blend4(at(r0 + x0), at(r0 + x1), at(r1 + x0), at(r1 + x1), fx, fy, o);
     }
 }
 
@@ -305,26 +406,26 @@ fn gather_equirect_row_n<T: Sample, const N: usize>(img: &Image<T>, px: &[f32], 
         return;
     }
     let data = img.data();
-    let wi = w as i64;
     let ymax = (h - 1) as f32;
+    let wf1 = (w + 1) as f32;
     for ((&x, &y), o) in px.iter().zip(py).zip(out.chunks_exact_mut(c)) {
-        let x0f = x.floor();
-        let fx = x - x0f;
-        // `as` saturates and maps NaN to 0.
-        let x0 = x0f as i64;
-        let x0 = if (0..wi).contains(&x0) {
-            x0
-        } else if (-wi..0).contains(&x0) {
-            x0 + wi
+        // Shifted by one column so that truncation is the floor for every x >= -1; the projections give x in
+        // [-0.5, w - 0.5), anything else (far columns, NaN) takes the slow wrap.
+        let xs = x + 1.0;
+        let (x0, fx) = if xs >= 0.0 && xs < wf1 {
+            let x0p = xs as usize;
+            (if x0p == 0 { w - 1 } else { x0p - 1 }, xs - x0p as f32)
         } else {
-            x0.rem_euclid(wi)
-        } as usize;
+            let xw = x.rem_euclid(w as f32);
+            // `as` saturates and maps NaN to 0 (the NaN weight then gives NaN, or 0 for u8).
+            let x0 = (xw as usize).min(w - 1);
+            (x0, xw - x0 as f32)
+        };
         let x1 = if x0 + 1 == w { 0 } else { x0 + 1 };
-        // NaN compares false both ways and ends up at 0.
+        // NaN compares false both ways and ends up at 0; truncation is the floor of the clamped, non-negative row.
         let yc = if y > 0.0 { if y < ymax { y } else { ymax } } else { 0.0 };
-        let y0f = yc.floor();
-        let fy = yc - y0f;
-        let y0 = y0f as usize;
+        let y0 = yc as usize;
+        let fy = yc - y0 as f32;
         let y1 = if y0 + 1 < h { y0 + 1 } else { y0 };
         let (r0, r1) = (y0 * w, y1 * w);
         let at = |k: usize| &data[k * c..k * c + c];
@@ -485,6 +586,29 @@ mod tests {
             let mut want = vec![0u8; c];
             gather_equirect_row(&img, &rows.px, &rows.py, &mut got);
             bilinear_equirect(&img, rows.px[0] as f64, rows.py[0] as f64, &mut want);
+            prop_assert_eq!(got, want);
+        }
+
+        #[test]
+        fn tap_gather_matches_the_per_pixel_gather(seed in 0u64..1000, c in 1usize..6) {
+            // Rays of every direction, including the seam, the poles and unnormalised lengths.
+            let (w, h, n) = (64, 32, 257);
+            let img = Image::from_vec(w, h, c, (0..w * h * c).map(|k| (k * 7919 % 251) as u8).collect()).unwrap();
+            let mut rows = RowScratch::new(n);
+            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let mut next = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+            };
+            for k in 0..n {
+                rows.x[k] = next();
+                rows.y[k] = if k % 17 == 0 { -0.0 } else { next() };
+                rows.z[k] = if k % 29 == 0 { 1.0 } else { next() };
+            }
+            let mut got = vec![0u8; n * c];
+            rows.project_and_gather(&img, &mut got);
+            let mut want = vec![0u8; n * c];
+            gather_equirect_row(&img, &rows.px, &rows.py, &mut want);
             prop_assert_eq!(got, want);
         }
 

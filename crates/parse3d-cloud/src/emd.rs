@@ -2,11 +2,12 @@
 //! Euclidean distance of the best one-to-one matching,
 //! `EMD(A, B) = min over bijections σ of (1/n) Σ_i |a_i − b_σ(i)|`.
 //!
-//! - [`emd_exact`] solves the assignment problem exactly with the
-//!   Jonker–Volgenant algorithm (column reduction, augmenting row reduction,
-//!   then shortest augmenting paths), in `f64` on the dense cost matrix. Its
-//!   value is the optimum of `scipy.optimize.linear_sum_assignment` on
-//!   `cdist(a, b)`, divided by `n`.
+//! - [`emd_exact`] solves the assignment problem exactly, in `f64` on the
+//!   dense cost matrix: an ε-scaling auction finds near-optimal dual prices
+//!   and a matching, then the Jonker–Volgenant shortest augmenting paths
+//!   re-assign every row whose column is not exactly its cheapest under those
+//!   duals, which makes the matching optimal. Its value is the optimum of
+//!   `scipy.optimize.linear_sum_assignment` on `cdist(a, b)`, divided by `n`.
 //! - [`emd_approx`] runs a forward auction with ε-scaling and stops as soon as
 //!   the duality gap certifies the stated bound: the returned value `v`
 //!   satisfies `EMD ≤ v ≤ (1 + rel_tol) · EMD`, and a lower bound
@@ -70,130 +71,37 @@ fn check_pair(a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<usize, CloudError> {
     Ok(a.len())
 }
 
-/// The dense `n x n` Euclidean cost matrix, row-major, in `f64`.
-fn cost_matrix(a: &[[f32; 3]], b: &[[f32; 3]]) -> Vec<f64> {
+/// The dense `n x n` Euclidean cost matrix, row-major, in `f64`, with its `f32` copy for the auction's scans.
+fn cost_matrices(a: &[[f32; 3]], b: &[[f32; 3]]) -> (Vec<f64>, Vec<f32>) {
     let n = b.len();
     let mut c = vec![0f64; a.len() * n];
-    c.par_chunks_mut(n).zip(a.par_iter()).for_each(|(row, p)| {
+    let mut c32 = vec![0f32; a.len() * n];
+    c.par_chunks_mut(n).zip(c32.par_chunks_mut(n)).zip(a.par_iter()).for_each(|((row, row32), p)| {
         let (px, py, pz) = (p[0] as f64, p[1] as f64, p[2] as f64);
-        for (cj, q) in row.iter_mut().zip(b) {
+        for ((cj, cj32), q) in row.iter_mut().zip(row32.iter_mut()).zip(b) {
             let dx = px - q[0] as f64;
             let dy = py - q[1] as f64;
             let dz = pz - q[2] as f64;
             *cj = (dx * dx + dy * dy + dz * dz).sqrt();
+            *cj32 = *cj as f32;
         }
     });
-    c
+    (c, c32)
 }
 
 const NONE: usize = usize::MAX;
 
-/// Jonker–Volgenant on a dense square cost matrix; returns `x` (column of each row).
-fn lapjv(n: usize, cost: &[f64]) -> Vec<usize> {
-    let row = |i: usize| &cost[i * n..(i + 1) * n];
-    let mut x = vec![NONE; n];
-    let mut y = vec![NONE; n];
-    let mut v = vec![f64::INFINITY; n];
-    // Column reduction.
-    for i in 0..n {
-        for (j, &c) in row(i).iter().enumerate() {
-            if c < v[j] {
-                v[j] = c;
-                y[j] = i;
-            }
-        }
-    }
-    let mut unique = vec![true; n];
-    for j in (0..n).rev() {
-        let i = y[j];
-        if x[i] == NONE {
-            x[i] = j;
-        } else {
-            unique[i] = false;
-            y[j] = NONE;
-        }
-    }
-    // Reduction transfer.
-    let mut free = Vec::with_capacity(n);
-    for i in 0..n {
-        if x[i] == NONE {
-            free.push(i);
-        } else if unique[i] {
-            let j = x[i];
-            let mut min = f64::INFINITY;
-            for (j2, &c) in row(i).iter().enumerate() {
-                if j2 != j {
-                    min = min.min(c - v[j2]);
-                }
-            }
-            if min.is_finite() {
-                v[j] -= min;
-            }
-        }
-    }
-    // Augmenting row reduction, twice.
-    for _ in 0..2 {
-        if free.is_empty() || n == 1 {
-            break;
-        }
-        let n_free = free.len();
-        let mut current = 0;
-        let mut new_free = 0;
-        let mut rr_cnt = 0usize;
-        while current < n_free {
-            rr_cnt += 1;
-            let free_i = free[current];
-            current += 1;
-            let r = row(free_i);
-            let (mut j1, mut v1, mut j2, mut v2) = (0, r[0] - v[0], NONE, f64::INFINITY);
-            for j in 1..n {
-                let c = r[j] - v[j];
-                if c < v2 {
-                    if c >= v1 {
-                        v2 = c;
-                        j2 = j;
-                    } else {
-                        v2 = v1;
-                        v1 = c;
-                        j2 = j1;
-                        j1 = j;
-                    }
-                }
-            }
-            let mut i0 = y[j1];
-            let v1_new = v[j1] - (v2 - v1);
-            let v1_lowers = v1_new < v[j1];
-            if rr_cnt < current * n {
-                if v1_lowers {
-                    v[j1] = v1_new;
-                } else if i0 != NONE && j2 != NONE {
-                    j1 = j2;
-                    i0 = y[j2];
-                }
-                if i0 != NONE {
-                    if v1_lowers {
-                        current -= 1;
-                        free[current] = i0;
-                    } else {
-                        free[new_free] = i0;
-                        new_free += 1;
-                    }
-                }
-            } else if i0 != NONE {
-                free[new_free] = i0;
-                new_free += 1;
-            }
-            x[free_i] = j1;
-            y[j1] = free_i;
-        }
-        free.truncate(new_free);
-    }
-    // Shortest augmenting paths for the rows still free.
+/// Assigns the rows of `free` by Jonker–Volgenant shortest augmenting paths, keeping the column duals `v`.
+///
+/// Precondition (the JV invariant): every assigned row `i` (`x[i] = j`, `y[j] = i`) has its column at the
+/// minimum of its reduced costs, `c_ij − v_j = min_k (c_ik − v_k)`. Then the assignment is optimal once every
+/// row is assigned, whatever state it started from.
+fn augment(n: usize, cost: &[f64], free: &[usize], x: &mut [usize], y: &mut [usize], v: &mut [f64]) {
     let mut d = vec![0f64; n];
     let mut pred = vec![0usize; n];
     let mut cols: Vec<usize> = (0..n).collect();
-    for &free_i in &free {
-        let final_j = find_path(n, cost, free_i, &y, &mut v, &mut d, &mut pred, &mut cols);
+    for &free_i in free {
+        let final_j = find_path(n, cost, free_i, y, v, &mut d, &mut pred, &mut cols);
         let mut j = final_j;
         loop {
             let i = pred[j];
@@ -204,7 +112,6 @@ fn lapjv(n: usize, cost: &[f64]) -> Vec<usize> {
             }
         }
     }
-    x
 }
 
 /// Dijkstra-like search for the cheapest augmenting path from row `start`;
@@ -296,34 +203,108 @@ fn find_path(
 /// The exact EMD of two clouds of equal size (at most [`MAX_POINTS`]; see the module docs).
 pub fn emd_exact(a: &[[f32; 3]], b: &[[f32; 3]]) -> Result<Emd, CloudError> {
     let n = check_pair(a, b)?;
-    let cost = cost_matrix(a, b);
-    let x = lapjv(n, &cost);
+    let (cost, cost32) = cost_matrices(a, b);
+    let max_cost = cost32.par_iter().copied().reduce(|| 0.0, f32::max);
+    if max_cost == 0.0 {
+        return Ok(Emd { mean_distance: 0.0, assignment: (0..n as u32).collect() });
+    }
+    // ε-scaling auction in f32 down to a small ε: near-optimal prices and a matching that is exact for most rows.
+    let (mut prices32, mut x, mut y) = (vec![0f32; n], vec![NONE; n], vec![NONE; n]);
+    let eps_final = max_cost / (n as f32 * EXACT_EPS_DIVISOR);
+    let mut eps = max_cost / 8.0;
+    loop {
+        auction_phase(n, &cost32, &mut prices32, &mut x, &mut y, eps);
+        if eps <= eps_final {
+            break;
+        }
+        eps = (eps / 6.0).max(eps_final);
+    }
+    // Exact finish in f64: with column duals v = −p, keep the rows whose column is exactly their cheapest (the
+    // JV invariant) and re-assign the others by shortest augmenting paths, which makes the matching optimal.
+    let prices: Vec<f64> = prices32.iter().map(|&p| p as f64).collect();
+    let mut v: Vec<f64> = prices.iter().map(|p| -p).collect();
+    let slack: Vec<bool> = (0..n)
+        .into_par_iter()
+        .map(|i| {
+            let (_, w1, _) = best_two(&cost[i * n..(i + 1) * n], &prices);
+            cost[i * n + x[i]] + prices[x[i]] > w1
+        })
+        .collect();
+    let mut free = Vec::new();
+    for i in (0..n).filter(|&i| slack[i]) {
+        free.push(i);
+        y[x[i]] = NONE;
+        x[i] = NONE;
+    }
+    augment(n, &cost, &free, &mut x, &mut y, &mut v);
     let total: f64 = x.iter().enumerate().map(|(i, &j)| cost[i * n + j]).sum();
     Ok(Emd { mean_distance: total / n as f64, assignment: x.iter().map(|&j| j as u32).collect() })
+}
+
+/// The auction of [`emd_exact`] stops at `ε = max cost / (n · this)`; smaller ε costs more auction phases,
+/// larger ε leaves more rows for the augmenting paths.
+const EXACT_EPS_DIVISOR: f32 = 8.0;
+
+/// Lanes of the row scans: independent running minima the compiler keeps in vector registers.
+const LANES: usize = 16;
+
+/// The float types the row scans run in: `f32` in the auction, `f64` in the exact finish.
+trait Scalar: Copy + PartialOrd + std::ops::Add<Output = Self> {
+    const INF: Self;
+}
+
+impl Scalar for f32 {
+    const INF: Self = f32::INFINITY;
+}
+
+impl Scalar for f64 {
+    const INF: Self = f64::INFINITY;
+}
+
+/// The smallest and second-smallest `c_j + p_j` over a row, and the first column attaining the smallest, in one
+/// vectorised pass (per-lane running minima) plus a short search for the column.
+#[inline]
+fn best_two<T: Scalar>(r: &[T], p: &[T]) -> (usize, T, T) {
+    let (mut m1, mut m2) = ([T::INF; LANES], [T::INF; LANES]);
+    let (rc, pc) = (r.chunks_exact(LANES), p.chunks_exact(LANES));
+    let (rt, pt) = (rc.remainder(), pc.remainder());
+    let mut push = |l: usize, w: T| {
+        let (lo, hi) = if w < m1[l] { (w, m1[l]) } else { (m1[l], w) };
+        m1[l] = lo;
+        m2[l] = if hi < m2[l] { hi } else { m2[l] };
+    };
+    for (ra, pa) in rc.zip(pc) {
+        for l in 0..LANES {
+            push(l, ra[l] + pa[l]);
+        }
+    }
+    for (&c, &q) in rt.iter().zip(pt) {
+        push(0, c + q);
+    }
+    let (mut w1, mut w2) = (T::INF, T::INF);
+    for l in 0..LANES {
+        for w in [m1[l], m2[l]] {
+            if w < w1 {
+                w2 = w1;
+                w1 = w;
+            } else if w < w2 {
+                w2 = w;
+            }
+        }
+    }
+    let j1 = r.iter().zip(p).position(|(&c, &q)| c + q == w1).unwrap_or(0);
+    (j1, w1, w2)
 }
 
 /// One ε phase of a Gauss–Seidel forward auction (minimisation form):
 /// every row bids for its cheapest column `c_ij + p_j`, raising that price by
 /// the margin to the second cheapest plus `eps`.
-fn auction_phase(n: usize, cost: &[f64], prices: &mut [f64], x: &mut [usize], y: &mut [usize], eps: f64) {
+fn auction_phase(n: usize, cost: &[f32], prices: &mut [f32], x: &mut [usize], y: &mut [usize], eps: f32) {
     x.fill(NONE);
     y.fill(NONE);
     let mut free: Vec<usize> = (0..n).rev().collect();
     while let Some(i) = free.pop() {
-        let r = &cost[i * n..(i + 1) * n];
-        let (mut j1, mut w1, mut w2) = (0, f64::INFINITY, f64::INFINITY);
-        for (j, (&c, &p)) in r.iter().zip(prices.iter()).enumerate() {
-            let w = c + p;
-            if w < w2 {
-                if w < w1 {
-                    w2 = w1;
-                    w1 = w;
-                    j1 = j;
-                } else {
-                    w2 = w;
-                }
-            }
-        }
+        let (j1, w1, w2) = best_two(&cost[i * n..(i + 1) * n], prices);
         let gap = if w2.is_finite() { w2 - w1 } else { 0.0 };
         prices[j1] += gap + eps;
         let prev = y[j1];
@@ -348,22 +329,24 @@ fn dual_bound(n: usize, cost: &[f64], prices: &[f64]) -> f64 {
 pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApprox, CloudError> {
     check_positive("EMD relative tolerance", rel_tol)?;
     let n = check_pair(a, b)?;
-    let cost = cost_matrix(a, b);
-    let max_cost = cost.par_iter().copied().reduce(|| 0.0, f64::max);
+    let (cost, cost32) = cost_matrices(a, b);
+    let max_cost = cost32.par_iter().copied().reduce(|| 0.0, f32::max);
     let total = |x: &[usize]| -> f64 { x.iter().enumerate().map(|(i, &j)| cost[i * n + j]).sum() };
     if max_cost == 0.0 {
         let assignment = (0..n as u32).collect();
         return Ok(EmdApprox { mean_distance: 0.0, lower_bound: 0.0, assignment });
     }
-    let mut prices = vec![0f64; n];
+    let mut prices32 = vec![0f32; n];
     let mut x = vec![NONE; n];
     let mut y = vec![NONE; n];
     let mut eps = max_cost / 8.0;
-    // Below this ε the phase is exact up to rounding; stop scaling there.
-    let eps_floor = max_cost * 1e-12 / n as f64;
+    // Below this ε the f32 prices stop resolving the bids; the bound is then as tight as this auction gets.
+    let eps_floor = max_cost * 1e-6 / n as f32;
     loop {
-        auction_phase(n, &cost, &mut prices, &mut x, &mut y, eps);
+        auction_phase(n, &cost32, &mut prices32, &mut x, &mut y, eps);
+        // Both bounds in f64: the primal cost of the matching and the dual bound of any prices.
         let primal = total(&x);
+        let prices: Vec<f64> = prices32.iter().map(|&p| p as f64).collect();
         let dual = dual_bound(n, &cost, &prices).min(primal);
         if primal - dual <= rel_tol * dual.max(0.0) || eps <= eps_floor {
             let assignment = x.iter().map(|&j| j as u32).collect();
@@ -376,7 +359,7 @@ pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApp
         // ε-complementary slackness bounds the gap by nε: aim for half the
         // target, but shrink ε by at most 6x per phase so each phase stays
         // cheap (the ε-scaling bound).
-        let target = 0.5 * rel_tol * dual.max(0.0) / n as f64;
+        let target = (0.5 * rel_tol * dual.max(0.0) / n as f64) as f32;
         eps = (eps / 6.0).max(target.min(eps / 2.0)).max(eps_floor);
     }
 }
@@ -389,7 +372,7 @@ mod tests {
     /// Brute force over all permutations (n ≤ 7).
     fn brute(a: &[[f32; 3]], b: &[[f32; 3]]) -> f64 {
         let n = a.len();
-        let cost = cost_matrix(a, b);
+        let cost = cost_matrices(a, b).0;
         let mut perm: Vec<usize> = (0..n).collect();
         let mut best = f64::INFINITY;
         fn heap(k: usize, perm: &mut Vec<usize>, n: usize, cost: &[f64], best: &mut f64) {
@@ -405,6 +388,74 @@ mod tests {
         }
         heap(n, &mut perm, n, &cost, &mut best);
         best / n as f64
+    }
+
+    /// The textbook O(n³) Hungarian algorithm with potentials (an independent reference for larger clouds).
+    fn hungarian(n: usize, cost: &[f64]) -> f64 {
+        let (mut u, mut v) = (vec![0f64; n + 1], vec![0f64; n + 1]);
+        let (mut p, mut way) = (vec![0usize; n + 1], vec![0usize; n + 1]);
+        for i in 1..=n {
+            p[0] = i;
+            let mut j0 = 0;
+            let mut minv = vec![f64::INFINITY; n + 1];
+            let mut used = vec![false; n + 1];
+            loop {
+                used[j0] = true;
+                let (i0, mut delta, mut j1) = (p[j0], f64::INFINITY, 0);
+                for j in 1..=n {
+                    if !used[j] {
+                        let cur = cost[(i0 - 1) * n + j - 1] - u[i0] - v[j];
+                        if cur < minv[j] {
+                            minv[j] = cur;
+                            way[j] = j0;
+                        }
+                        if minv[j] < delta {
+                            delta = minv[j];
+                            j1 = j;
+                        }
+                    }
+                }
+                for j in 0..=n {
+                    if used[j] {
+                        u[p[j]] += delta;
+                        v[j] -= delta;
+                    } else {
+                        minv[j] -= delta;
+                    }
+                }
+                j0 = j1;
+                if p[j0] == 0 {
+                    break;
+                }
+            }
+            loop {
+                let j1 = way[j0];
+                p[j0] = p[j1];
+                j0 = j1;
+                if j0 == 0 {
+                    break;
+                }
+            }
+        }
+        (1..=n).map(|j| cost[(p[j] - 1) * n + j - 1]).sum::<f64>() / n as f64
+    }
+
+    #[test]
+    fn exact_matches_the_hungarian_reference() {
+        for (n, seed) in [(50, 1u64), (300, 2), (701, 3)] {
+            let a = random_cloud(n, seed);
+            // Clustered and shifted: many near-ties, the hard case for the auction's finish.
+            let b: Vec<[f32; 3]> = random_cloud(n, seed + 50)
+                .iter()
+                .map(|p| [(p[0] * 4.0).round() / 4.0 + 0.1, p[1] * 0.5, p[2]])
+                .collect();
+            let e = emd_exact(&a, &b).unwrap();
+            let want = hungarian(n, &cost_matrices(&a, &b).0);
+            assert!((e.mean_distance - want).abs() <= 1e-12 * want.max(1.0), "n {n}: {} vs {want}", e.mean_distance);
+            let mut seen = e.assignment.clone();
+            seen.sort();
+            assert_eq!(seen, (0..n as u32).collect::<Vec<_>>());
+        }
     }
 
     #[test]

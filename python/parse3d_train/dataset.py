@@ -11,6 +11,11 @@ HorizonNet-style targets:
   HorizonNet's ``y_cor``.
 
 Only numpy is needed to build the targets; :class:`SynthRooms` needs PyTorch.
+
+:func:`build_cache` is the path the bundled model is trained on: it renders rooms through the ``parse3d`` wheel
+(``parse3d.synth.room``) with random camera tilts, undoes each tilt with parse3d's own alignment
+(``parse3d.pano.align``, exactly as ``parse3d layout`` does at inference), carries the ground-truth corners through
+the estimated rotation, and stores area-downsampled panoramas with their targets in one ``.npz``.
 """
 
 from __future__ import annotations
@@ -21,6 +26,8 @@ import subprocess
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
+
+CACHE_FACTOR = 4
 
 
 def generate(out_dir: str, seeds: Sequence[int], parse3d: str = "parse3d", width: int = 1024,
@@ -110,5 +117,102 @@ class SynthRooms:
             img, bon, cor = np.roll(img, shift, axis=1), np.roll(bon, shift, axis=1), np.roll(cor, shift, axis=1)
             if self.rng.random() < 0.5:
                 img, bon, cor = img[:, ::-1], bon[:, ::-1], cor[:, ::-1]
+        x = torch.from_numpy(np.ascontiguousarray(img.transpose(2, 0, 1)))
+        return x, torch.from_numpy(np.ascontiguousarray(bon)), torch.from_numpy(np.ascontiguousarray(cor))
+
+
+def _area_downsample(img: np.ndarray, factor: int) -> np.ndarray:
+    """Mean over ``factor x factor`` pixel blocks (``H x W x C`` uint8 -> uint8)."""
+    h, w, c = img.shape
+    blocks = img.reshape(h // factor, factor, w // factor, factor, c).astype(np.float32)
+    return np.clip(blocks.mean(axis=(1, 3)) + 0.5, 0, 255).astype(np.uint8)
+
+
+def aligned_room(seed: int, max_tilt_deg: float = 10.0, width: int = 1024):
+    """One synthetic room, tilted, then aligned by parse3d: ``(aligned image, label_cor corners in it)``.
+
+    Returns ``None`` when parse3d's alignment finds no vanishing directions (such rooms are skipped and counted)."""
+    from parse3d import pano, synth
+
+    rng = np.random.default_rng(seed)
+    room = synth.room(seed, width=width, min_walls=4, max_walls=12, max_tilt_deg=max_tilt_deg,
+                      furniture=int(rng.integers(0, 7)), noise=float(rng.uniform(0.0, 0.04)))
+    try:
+        aligned, aligned_from_input, _ = pano.align(room["image"])
+    except ValueError:
+        return None
+    h = width // 2
+    level_rays = pano.px_to_ray(np.asarray(room["corners"], dtype=np.float64), width, h)
+    input_rays = level_rays @ np.asarray(room["level_from_input"])  # rows: L^T r
+    aligned_rays = input_rays @ np.asarray(aligned_from_input).T  # rows: R r
+    return aligned, pano.ray_to_px(aligned_rays, width, h)
+
+
+def _cache_item(args):
+    seed, max_tilt_deg, width, factor = args
+    out = aligned_room(seed, max_tilt_deg, width)
+    if out is None:
+        return None
+    aligned, corners = out
+    try:
+        bon, cor = targets_from_corners(corners, width, width // 2)
+    except ValueError:
+        return None
+    return _area_downsample(aligned, factor), bon, cor
+
+
+def build_cache(path: str, seeds: Sequence[int], max_tilt_deg: float = 10.0, width: int = 1024,
+                factor: int = CACHE_FACTOR, processes: int = 2) -> int:
+    """Writes ``path`` (``.npz``: ``images`` ``[N, H/f, W/f, 3]`` uint8, ``bon`` ``[N, 2, W]``, ``cor``
+    ``[N, 1, W]``, ``seeds``) for the rooms of ``seeds``; returns how many rooms were skipped."""
+    from multiprocessing import Pool
+
+    jobs = [(int(s), max_tilt_deg, width, factor) for s in seeds]
+    with Pool(processes) as pool:
+        results = pool.map(_cache_item, jobs, chunksize=8)
+    kept = [(s, r) for s, r in zip(seeds, results) if r is not None]
+    if not kept:
+        raise ValueError("no usable room: every alignment failed")
+    np.savez(path, images=np.stack([r[0] for _, r in kept]), bon=np.stack([r[1] for _, r in kept]),
+             cor=np.stack([r[2] for _, r in kept]), seeds=np.asarray([s for s, _ in kept], dtype=np.int64))
+    return len(results) - len(kept)
+
+
+class CachedRooms:
+    """A PyTorch dataset over a cache written by :func:`build_cache`, with HorizonNet's augmentations (random
+    horizontal rotation and flip) plus photometric jitter (exposure, contrast, gamma, white balance, noise) for
+    robustness to real cameras."""
+
+    def __init__(self, path: str, indices: Optional[Sequence[int]] = None, augment: bool = True,
+                 seed: int = 0) -> None:
+        data = np.load(path)
+        self.images, self.bon, self.cor = data["images"], data["bon"], data["cor"]
+        self.indices = np.arange(len(self.images)) if indices is None else np.asarray(indices)
+        self.augment = augment
+        self.rng = np.random.default_rng(seed)
+
+    def __len__(self) -> int:
+        return len(self.indices)
+
+    def __getitem__(self, i: int):
+        import torch
+
+        k = self.indices[i]
+        img = self.images[k].astype(np.float32) / 255.0
+        bon, cor = self.bon[k], self.cor[k]
+        if self.augment:
+            rng = self.rng
+            factor = bon.shape[1] // img.shape[1]
+            shift = int(rng.integers(img.shape[1]))
+            img, bon, cor = np.roll(img, shift, axis=1), np.roll(bon, shift * factor, 1), np.roll(cor, shift * factor, 1)
+            if rng.random() < 0.5:
+                img, bon, cor = img[:, ::-1], bon[:, ::-1], cor[:, ::-1]
+            gain = rng.uniform(0.6, 1.4) * rng.uniform(0.85, 1.15, size=3)
+            mean = img.mean()
+            img = (img - mean) * rng.uniform(0.7, 1.3) + mean
+            img = np.clip(img * gain, 0.0, 1.0) ** rng.uniform(0.7, 1.4)
+            if rng.random() < 0.5:
+                img = img + rng.normal(0.0, rng.uniform(0.0, 0.03), size=img.shape)
+            img = np.clip(img, 0.0, 1.0).astype(np.float32)
         x = torch.from_numpy(np.ascontiguousarray(img.transpose(2, 0, 1)))
         return x, torch.from_numpy(np.ascontiguousarray(bon)), torch.from_numpy(np.ascontiguousarray(cor))

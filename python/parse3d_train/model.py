@@ -6,7 +6,8 @@ Input: ``[B, 3, 512, 1024]`` RGB in [0, 1] of an aligned equirectangular panoram
 ``layout-1d``, MODELS.md): ``boundary`` ``[B, 2, 1024]`` (ceiling then floor boundary, radians, positive
 downward as HorizonNet's ``bon``) and ``corner`` ``[B, 1, 1024]`` (wall-wall corner logits).
 
-Architecture: a ResNet-style encoder (stem + four stages of two basic residual blocks, strides 2, widths 32-256),
+Architecture: the panorama is first area-averaged 4x (to 128 x 256, inside the graph, so the exported model keeps
+the contract's 512 x 1024 input), then a ResNet-style encoder (stem + four stages of two basic residual blocks, strides 2, widths 32-256),
 features of every stage compressed in height (strided convolutions, then averaged over the remaining rows) and
 concatenated into one 1D sequence at a quarter of the panorama width; a bidirectional LSTM over that sequence with
 circular padding; a linear head emitting 3 values per column for 4 columns per step (256 steps x 4 = 1024).
@@ -31,6 +32,7 @@ from torch.nn import functional as F
 WIDTH = 1024
 HEIGHT = 512
 STEP_COLS = 4
+DOWNSAMPLE = 4
 
 
 class CircularConv(nn.Module):
@@ -117,6 +119,10 @@ class CompactHorizonNet(nn.Module):
 
     def forward(self, x: torch.Tensor):
         """``x`` ``[B, 3, 512, 1024]`` in [0, 1] -> ``(boundary [B, 2, 1024], corner logits [B, 1, 1024])``."""
+        return self.forward_low(F.avg_pool2d(x, DOWNSAMPLE))
+
+    def forward_low(self, x: torch.Tensor):
+        """The network on an already area-downsampled panorama ``[B, 3, 128, 256]`` (what training feeds)."""
         mean = x.new_tensor([0.485, 0.456, 0.406]).view(1, 3, 1, 1)
         std = x.new_tensor([0.229, 0.224, 0.225]).view(1, 3, 1, 1)
         y = self.stem((x - mean) / std)

@@ -1,88 +1,128 @@
-"""Training loop of the layout-1d network on synthetic rooms.
+"""Training loop of the bundled layout-1d network on synthetic rooms, within a fixed wall-clock budget.
 
-``python -m parse3d_train.train DATA_DIR --epochs 30 --out runs/layout1d`` trains
-:class:`~parse3d_train.model.CompactHorizonNet` on a folder written by :func:`parse3d_train.dataset.generate`
-(``--generate N`` renders N rooms first with ``parse3d synth-room``) with HorizonNet's losses (L1 on the
-boundary, binary cross-entropy on the corner targets), Adam, and writes ``last.pt``, ``best.pt`` (lowest
-validation loss) and ``layout-1d.onnx`` (the best checkpoint, exported with the contract metadata).
+``python -m parse3d_train.train OUT_DIR --rooms 3600 --minutes 100`` renders ``--rooms`` synthetic rooms through the
+``parse3d`` wheel into ``OUT_DIR/cache.npz`` (tilted, then aligned by parse3d: :func:`parse3d_train.dataset.build_cache`),
+trains :class:`~parse3d_train.model.CompactHorizonNet` on them with HorizonNet's losses (L1 on the boundary, binary
+cross-entropy on the corner targets) and AdamW, its learning rate on a cosine of the elapsed fraction of the budget,
+and writes ``last.pt``, ``best.pt`` (lowest validation loss), ``history.json`` (losses per epoch) and
+``layout-1d.onnx`` (the best checkpoint, exported with the contract metadata).
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
 import os
+import time
 
 
-def losses(model, batch, device):
-    """``(total, boundary L1, corner BCE)`` of one batch."""
+def losses(model, batch):
+    """``(total, boundary L1, corner BCE)`` of one batch of downsampled panoramas."""
     from torch.nn import functional as F
 
-    x, bon, cor = (t.to(device) for t in batch)
-    pred_bon, pred_cor = model(x)
+    x, bon, cor = batch
+    pred_bon, pred_cor = model.forward_low(x)
     l_bon = F.l1_loss(pred_bon, bon)
     l_cor = F.binary_cross_entropy_with_logits(pred_cor, cor)
     return l_bon + l_cor, l_bon, l_cor
 
 
+def evaluate(model, loader):
+    """Mean ``(total, boundary, corner)`` losses over ``loader``."""
+    import torch
+
+    model.eval()
+    sums, n = [0.0, 0.0, 0.0], 0
+    with torch.no_grad():
+        for batch in loader:
+            for i, v in enumerate(losses(model, batch)):
+                sums[i] += float(v) * len(batch[0])
+            n += len(batch[0])
+    model.train()
+    return [s / max(n, 1) for s in sums]
+
+
 def main(argv=None) -> None:
     """Command-line entry point; see the module docstring."""
+    import numpy as np
     import torch
-    from torch.utils.data import DataLoader, random_split
+    from torch.utils.data import DataLoader
 
-    from .dataset import SynthRooms, generate
+    from .dataset import CachedRooms, build_cache
     from .export import export_layout_1d
     from .model import CompactHorizonNet, parameter_count
 
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("data")
-    ap.add_argument("--generate", type=int, default=0, help="render this many synthetic rooms into DATA first")
-    ap.add_argument("--parse3d", default="parse3d", help="the parse3d executable")
-    ap.add_argument("--epochs", type=int, default=30)
-    ap.add_argument("--batch", type=int, default=4)
-    ap.add_argument("--lr", type=float, default=3e-4)
-    ap.add_argument("--val-fraction", type=float, default=0.1)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--out", default="runs/layout1d")
+    ap.add_argument("out")
+    ap.add_argument("--rooms", type=int, default=3600, help="synthetic rooms to render (seeds 0..N-1)")
+    ap.add_argument("--max-tilt-deg", type=float, default=10.0)
+    ap.add_argument("--minutes", type=float, default=100.0, help="wall-clock training budget")
+    ap.add_argument("--batch", type=int, default=8)
+    ap.add_argument("--lr", type=float, default=1e-3)
+    ap.add_argument("--val-fraction", type=float, default=0.05)
+    ap.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
 
-    torch.manual_seed(args.seed)
-    if args.generate:
-        generate(args.data, range(args.generate), parse3d=args.parse3d)
-    data = SynthRooms(args.data, augment=True, seed=args.seed)
-    n_val = max(1, int(len(data) * args.val_fraction))
-    train_set, val_set = random_split(data, [len(data) - n_val, n_val], generator=torch.Generator().manual_seed(0))
-    train = DataLoader(train_set, batch_size=args.batch, shuffle=True, num_workers=args.workers, drop_last=True)
-    val = DataLoader(val_set, batch_size=args.batch, num_workers=args.workers)
-    device = "cuda" if torch.cuda.is_available() else "cpu"
-    model = CompactHorizonNet().to(device)
-    print(f"{parameter_count(model) / 1e6:.2f} M parameters, {len(train_set)} train / {n_val} val, on {device}")
-    opt = torch.optim.Adam(model.parameters(), lr=args.lr)
-    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=max(1, args.epochs))
     os.makedirs(args.out, exist_ok=True)
-    best = float("inf")
-    for epoch in range(args.epochs):
-        model.train()
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    torch.manual_seed(args.seed)
+    cache = os.path.join(args.out, "cache.npz")
+    t0 = time.time()
+    if not os.path.exists(cache):
+        skipped = build_cache(cache, range(args.rooms), max_tilt_deg=args.max_tilt_deg)
+        print(f"rendered {args.rooms} rooms in {time.time() - t0:.0f} s ({skipped} skipped: alignment failed)")
+    n = len(np.load(cache)["seeds"])
+    perm = np.random.default_rng(0).permutation(n)
+    n_val = max(1, int(n * args.val_fraction))
+    train_set = CachedRooms(cache, perm[n_val:], augment=True, seed=args.seed)
+    val_set = CachedRooms(cache, perm[:n_val], augment=False)
+    train = DataLoader(train_set, batch_size=args.batch, shuffle=True, drop_last=True)
+    val = DataLoader(val_set, batch_size=16)
+    model = CompactHorizonNet()
+    print(f"{parameter_count(model) / 1e6:.2f} M parameters, {len(train_set)} train / {n_val} val rooms")
+    opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
+    budget_s = args.minutes * 60.0
+    start = time.time()
+    history, best, step, epoch = [], float("inf"), 0, 0
+    done = False
+    while not done:
+        epoch += 1
+        run = [0.0, 0.0, 0.0]
+        seen = 0
         for batch in train:
-            loss, _, _ = losses(model, batch, device)
+            frac = (time.time() - start) / budget_s
+            if frac >= 1.0:
+                done = True
+                break
+            warm = min(1.0, (step + 1) / 200)
+            for g in opt.param_groups:
+                g["lr"] = args.lr * warm * 0.5 * (1.0 + math.cos(math.pi * frac))
+            total, l_bon, l_cor = losses(model, batch)
             opt.zero_grad()
-            loss.backward()
+            total.backward()
             opt.step()
-        sched.step()
-        model.eval()
-        total, n = 0.0, 0
-        with torch.no_grad():
-            for batch in val:
-                loss, _, _ = losses(model, batch, device)
-                total += float(loss) * len(batch[0])
-                n += len(batch[0])
-        val_loss = total / max(n, 1)
-        print(f"epoch {epoch + 1}/{args.epochs}: val loss {val_loss:.4f}")
-        state = {"model": model.state_dict(), "epoch": epoch + 1, "val_loss": val_loss}
+            step += 1
+            seen += 1
+            for i, v in enumerate((total, l_bon, l_cor)):
+                run[i] += float(v)
+        if seen == 0:
+            break
+        v_total, v_bon, v_cor = evaluate(model, val)
+        rec = {"epoch": epoch, "steps": step, "minutes": (time.time() - start) / 60.0,
+               "train_loss": run[0] / seen, "train_boundary_l1": run[1] / seen, "train_corner_bce": run[2] / seen,
+               "val_loss": v_total, "val_boundary_l1": v_bon, "val_corner_bce": v_cor}
+        history.append(rec)
+        print(json.dumps(rec), flush=True)
+        state = {"model": model.state_dict(), **rec}
         torch.save(state, os.path.join(args.out, "last.pt"))
-        if val_loss < best:
-            best = val_loss
+        if v_total < best:
+            best = v_total
             torch.save(state, os.path.join(args.out, "best.pt"))
+        with open(os.path.join(args.out, "history.json"), "w") as f:
+            json.dump(history, f, indent=1)
     model.load_state_dict(torch.load(os.path.join(args.out, "best.pt"), map_location="cpu")["model"])
     export_layout_1d(model.cpu(), os.path.join(args.out, "layout-1d.onnx"))
     print(os.path.join(args.out, "layout-1d.onnx"))

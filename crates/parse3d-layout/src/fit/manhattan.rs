@@ -9,7 +9,7 @@ use std::f64::consts::{PI, TAU};
 
 use rayon::prelude::*;
 
-use super::geometry::{contains_origin, dir_from_lon, is_simple, ray_hit, rotate};
+use super::geometry::{contains_origin, dir_from_lon, is_simple, rotate};
 
 /// Boundary points of one panorama, one per column.
 #[derive(Debug, Clone)]
@@ -134,33 +134,35 @@ pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
         .collect();
     let bin = 0.01 * median_d;
     let nbins = (2.0 * reach / bin).ceil() as usize + 2;
-    let score = |yaw: f64| -> f64 {
+    let inv_bin = 1.0 / bin;
+    // `stride` > 1 scores every stride-th point only (the coarse stage).
+    let score = |yaw: f64, stride: usize| -> f64 {
         let (s, c) = (-yaw).sin_cos();
         let mut hist = vec![0.0f64; 2 * nbins];
-        for &(p, w) in &points {
+        for &(p, w) in points.iter().step_by(stride) {
             let q = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
             for a in 0..2 {
-                let x = (q[a] + reach) / bin;
-                let b0 = x.floor();
-                let f = x - b0;
-                let b0 = (b0.max(0.0) as usize).min(nbins - 2);
+                // Non-negative (points lie within `reach`), so truncation is the floor.
+                let x = ((q[a] + reach) * inv_bin).max(0.0);
+                let b0 = (x as usize).min(nbins - 2);
+                let f = (x - b0 as f64).min(1.0);
                 hist[a * nbins + b0] += w * (1.0 - f);
                 hist[a * nbins + b0 + 1] += w * f;
             }
         }
         hist.iter().map(|h| h * h).sum()
     };
-    let search = |center: f64, half: f64, steps: usize| -> f64 {
+    let search = |center: f64, half: f64, steps: usize, stride: usize| -> f64 {
         (0..=steps)
             .into_par_iter()
             .map(|k| center - half + 2.0 * half * k as f64 / steps as f64)
-            .map(|y| (score(y), y))
+            .map(|y| (score(y, stride), y))
             .reduce(|| (f64::MIN, center), |a, b| if b.0 > a.0 { b } else { a })
             .1
     };
-    let coarse = search(0.0, PI / 4.0, 45);
-    let fine = search(coarse, 2f64.to_radians(), 16);
-    let mut yaw = search(fine, 0.25f64.to_radians(), 20);
+    let coarse = search(0.0, PI / 4.0, 45, 2);
+    let fine = search(coarse, 2f64.to_radians(), 16, 1);
+    let mut yaw = search(fine, 0.25f64.to_radians(), 10, 1);
     yaw = (yaw + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0;
     if yaw <= -PI / 4.0 {
         yaw += PI / 2.0;
@@ -230,6 +232,8 @@ pub(crate) struct Yawed {
     pub dir: Vec<[f64; 2]>,
     /// Yawed point of each column.
     pub q: Vec<[f64; 2]>,
+    /// The yaw: column `i` looks along yawed longitude `lon_from_px(i) + yaw`.
+    yaw: f64,
 }
 
 impl Yawed {
@@ -237,8 +241,83 @@ impl Yawed {
     pub fn new(pts: &ColumnPoints, yaw: f64) -> Self {
         let dir: Vec<[f64; 2]> = pts.lon.iter().map(|&l| rotate(dir_from_lon(l), -yaw)).collect();
         let q = dir.iter().zip(&pts.d).map(|(u, &d)| [u[0] * d, u[1] * d]).collect();
-        Self { dir, q }
+        Self { dir, q, yaw }
     }
+
+    /// Number of columns.
+    fn len(&self) -> usize {
+        self.dir.len()
+    }
+
+    /// Continuous column index of the yawed longitude `lon` (any turn), in `[−0.5, W − 0.5)`.
+    fn column_of(&self, lon: f64) -> f64 {
+        let w = self.len() as f64;
+        (((lon - self.yaw) / TAU + 0.5) * w).rem_euclid(w) - 0.5
+    }
+
+    /// Calls `f(column)` for the columns whose longitude lies on the shorter arc from `a` to `b` (yawed
+    /// longitudes), widened by one column on each side; every column when the arc is within a column of π.
+    fn for_columns_between(&self, a: f64, b: f64, mut f: impl FnMut(usize)) {
+        let n = self.len();
+        let span = (b - a + PI).rem_euclid(TAU) - PI;
+        let step = TAU / n as f64;
+        if span.abs() >= PI - step {
+            (0..n).for_each(f);
+            return;
+        }
+        let start = self.column_of(if span >= 0.0 { a } else { b });
+        let count = (span.abs() / step).ceil() as usize + 3;
+        let first = start.floor() as i64 - 1;
+        for k in 0..count.min(n) as i64 {
+            f((first + k).rem_euclid(n as i64) as usize);
+        }
+    }
+
+    /// For every column, the distance along its ray to the nearest edge of `poly` and that edge's index
+    /// (`None` when the ray hits nothing), as [`ray_hit`] per column, but visiting each edge's angular span only.
+    pub fn hits(&self, poly: &[[f64; 2]], out: &mut Vec<Option<(f64, usize)>>) {
+        out.clear();
+        out.resize(self.len(), None);
+        let k = poly.len();
+        for e in 0..k {
+            let (p, q) = (poly[e], poly[(e + 1) % k]);
+            let d = [q[0] - p[0], q[1] - p[1]];
+            self.for_columns_between(p[0].atan2(p[1]), q[0].atan2(q[1]), |i| {
+                if let Some(t) = edge_hit(p, d, self.dir[i])
+                    && out[i].is_none_or(|(bt, be)| t < bt || (t == bt && e < be))
+                {
+                    out[i] = Some((t, e));
+                }
+            });
+        }
+    }
+
+    /// Marks in `mask` (resized to the column count) the columns within `skip` radians of any of `lons`.
+    fn mark_near(&self, lons: &[f64], skip: f64, mask: &mut Vec<bool>) {
+        mask.clear();
+        mask.resize(self.len(), false);
+        for &c in lons {
+            self.for_columns_between(c - skip, c + skip, |i| {
+                let lon = self.dir[i][0].atan2(self.dir[i][1]);
+                if ((lon - c + PI).rem_euclid(TAU) - PI).abs() < skip {
+                    mask[i] = true;
+                }
+            });
+        }
+    }
+}
+
+/// Distance along the unit ray `dir` from the origin to the segment `p + s·d` (`s` in `[0, 1]`), with the
+/// tolerances of [`ray_hit`].
+#[inline]
+fn edge_hit(p: [f64; 2], d: [f64; 2], dir: [f64; 2]) -> Option<f64> {
+    let den = dir[0] * d[1] - dir[1] * d[0];
+    if den.abs() < 1e-12 {
+        return None;
+    }
+    let t = (p[0] * d[1] - p[1] * d[0]) / den;
+    let s = (p[0] * dir[1] - p[1] * dir[0]) / den;
+    (t > 1e-9 && (-1e-9..=1.0 + 1e-9).contains(&s)).then_some(t)
 }
 
 /// First wall fit between corner columns `cols` (sorted): each segment's
@@ -384,48 +463,48 @@ pub(crate) fn is_valid(model: &Model, min_edge: f64) -> bool {
 /// `cap2` (outlier columns), with the number of columns used.
 pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], cap2: f64) -> (f64, usize) {
     let (h, c) = (pts.camera_height, pts.ceiling_z);
-    (0..pts.len())
-        .into_par_iter()
-        .filter(|&i| pts.w[i] > 0.0)
-        .map(|i| match ray_hit(poly, yw.dir[i]) {
-            Some((t, _)) => {
-                let mut r = 0.0;
-                let (vf, vc) = (pts.v_floor[i], pts.v_ceil[i]);
-                if vf > 0.0 {
-                    r += ((h / t).atan() - vf).powi(2);
-                }
-                if vc < 0.0 {
-                    r += ((c / t).atan() + vc).powi(2);
-                }
-                ((0.5 * r).min(cap2), 1usize)
-            }
-            None => (f64::INFINITY, 1),
-        })
-        .reduce(|| (0.0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+    let mut hits = Vec::new();
+    yw.hits(poly, &mut hits);
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (i, hit) in hits.iter().enumerate().filter(|&(i, _)| pts.w[i] > 0.0) {
+        n += 1;
+        let Some((t, _)) = *hit else {
+            sum = f64::INFINITY;
+            continue;
+        };
+        let mut r = 0.0;
+        let (vf, vc) = (pts.v_floor[i], pts.v_ceil[i]);
+        if vf > 0.0 {
+            r += ((h / t).atan() - vf).powi(2);
+        }
+        if vc < 0.0 {
+            r += ((c / t).atan() + vc).powi(2);
+        }
+        sum += (0.5 * r).min(cap2);
+    }
+    (sum, n)
 }
 
 /// Refits the wall offsets by assigning each usable column to the wall its
 /// ray hits in the current polygon (columns within `skip` radians of a
 /// corner are left out), `iterations` times. Keeps the last valid model.
 pub(crate) fn refine(pts: &ColumnPoints, yw: &Yawed, model: &mut Model, iterations: usize, skip: f64, min_edge: f64) {
+    let (mut hits, mut near) = (Vec::new(), Vec::new());
     for _ in 0..iterations {
         let Some((poly, edges)) = assemble(model) else { return };
         let corner_lon: Vec<f64> = poly.iter().map(|c| c[0].atan2(c[1])).collect();
+        yw.mark_near(&corner_lon, skip, &mut near);
+        yw.hits(&poly, &mut hits);
         let k = model.walls.len();
         let mut sums = vec![Sums::default(); k];
         for i in 0..pts.len() {
-            if pts.w[i] <= 0.0 {
+            if pts.w[i] <= 0.0 || near[i] {
                 continue;
             }
-            let dir = yw.dir[i];
-            let lon = dir[0].atan2(dir[1]);
-            if corner_lon.iter().any(|&c| ((lon - c + PI).rem_euclid(TAU) - PI).abs() < skip) {
-                continue;
-            }
-            if let Some((_, e)) = ray_hit(&poly, dir)
+            if let Some((_, e)) = hits[i]
                 && let Some(wall) = edges[e]
             {
-                sums[wall].add(yw.q[i], dir, pts.w[i]);
+                sums[wall].add(yw.q[i], yw.dir[i], pts.w[i]);
             }
         }
         let mut next = model.clone();
@@ -481,6 +560,7 @@ pub(crate) fn rectangle_init(pts: &ColumnPoints, yw: &Yawed) -> Option<Model> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fit::geometry::ray_hit;
 
     fn room_points(poly: &[[f64; 2]], yaw: f64, w: usize) -> ColumnPoints {
         let h = 1.6;
@@ -494,6 +574,27 @@ mod tests {
             vc[i] = -(c / t).atan() as f32;
         }
         ColumnPoints::from_boundaries(&vc, &vf, h, 1e-3).unwrap().0
+    }
+
+    #[test]
+    fn swept_hits_equal_per_column_ray_casts() {
+        // An L room, a room with a recess hidden behind a wall (rays hit two edges), and a thin sliver.
+        let polys: [&[[f64; 2]]; 3] = [
+            &[[-2.0, -1.0], [-2.0, 3.0], [0.5, 3.0], [0.5, 1.5], [3.0, 1.5], [3.0, -1.0]],
+            &[[-2.0, -2.0], [2.0, -2.0], [2.0, 1.0], [1.0, 1.0], [1.0, 3.0], [-1.0, 3.0], [-1.0, 2.0], [-2.0, 2.0]],
+            &[[-0.1, -5.0], [0.2, -5.0], [0.2, 5.0], [-0.1, 5.0]],
+        ];
+        for (n, yaw) in [(1024usize, 0.0), (333, 0.37), (64, -0.7)] {
+            let pts = room_points(polys[0], 0.0, n);
+            let yw = Yawed::new(&pts, yaw);
+            let mut hits = Vec::new();
+            for poly in polys {
+                yw.hits(poly, &mut hits);
+                for (i, got) in hits.iter().enumerate() {
+                    assert_eq!(*got, ray_hit(poly, yw.dir[i]), "n {n} yaw {yaw} column {i}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -5,6 +5,8 @@
 //! Frames: see `CONVENTIONS.md`, "Room layout frame". A direction of
 //! longitude `lon` is `(sin lon, cos lon)` in the floor plane.
 
+use std::f64::consts::{PI, TAU};
+
 use crate::polygon;
 
 /// Rotates `p` by `angle` radians counter-clockwise (seen from +z).
@@ -28,21 +30,72 @@ pub(crate) fn ray_hit(poly: &[[f64; 2]], dir: [f64; 2]) -> Option<(f64, usize)> 
     let n = poly.len();
     let mut best: Option<(f64, usize)> = None;
     for k in 0..n {
-        let p = poly[k];
-        let q = poly[(k + 1) % n];
-        let e = [q[0] - p[0], q[1] - p[1]];
-        // Solve t·dir = p + s·e.
-        let den = dir[0] * e[1] - dir[1] * e[0];
-        if den.abs() < 1e-12 {
-            continue;
-        }
-        let t = (p[0] * e[1] - p[1] * e[0]) / den;
-        let s = (p[0] * dir[1] - p[1] * dir[0]) / den;
-        if t > 1e-9 && (-1e-9..=1.0 + 1e-9).contains(&s) && best.is_none_or(|(bt, _)| t < bt) {
+        let (p, q) = (poly[k], poly[(k + 1) % n]);
+        if let Some(t) = edge_hit(p, [q[0] - p[0], q[1] - p[1]], dir)
+            && best.is_none_or(|(bt, _)| t < bt)
+        {
             best = Some((t, k));
         }
     }
     best
+}
+
+/// Distance along the unit ray `dir` from the origin to the segment `p + s·d` (`s` in `[0, 1]`), with the
+/// tolerances of [`ray_hit`].
+#[inline]
+fn edge_hit(p: [f64; 2], d: [f64; 2], dir: [f64; 2]) -> Option<f64> {
+    let den = dir[0] * d[1] - dir[1] * d[0];
+    if den.abs() < 1e-12 {
+        return None;
+    }
+    let t = (p[0] * d[1] - p[1] * d[0]) / den;
+    let s = (p[0] * dir[1] - p[1] * dir[0]) / den;
+    (t > 1e-9 && (-1e-9..=1.0 + 1e-9).contains(&s)).then_some(t)
+}
+
+/// Calls `f(column)` for the columns of an `n`-column panorama whose yawed longitude (`lon_from_px(i) + yaw`)
+/// lies on the shorter arc from `a` to `b`, widened by one column on each side; for every column when the arc
+/// is within a column of π.
+pub(crate) fn for_columns_between(n: usize, yaw: f64, a: f64, b: f64, mut f: impl FnMut(usize)) {
+    let span = (b - a + PI).rem_euclid(TAU) - PI;
+    let step = TAU / n as f64;
+    if span.abs() >= PI - step {
+        (0..n).for_each(f);
+        return;
+    }
+    let lon = if span >= 0.0 { a } else { b };
+    let start = (((lon - yaw) / TAU + 0.5) * n as f64).rem_euclid(n as f64) - 0.5;
+    let count = (span.abs() / step).ceil() as usize + 3;
+    let first = start.floor() as i64 - 1;
+    for k in 0..count.min(n) as i64 {
+        f((first + k).rem_euclid(n as i64) as usize);
+    }
+}
+
+/// For every column `i` of an `n`-column panorama (unit ray `dir_of(i)`, at yawed longitude
+/// `lon_from_px(i) + yaw`), the distance to the nearest edge of `poly` and that edge's index, or `None`: the
+/// same as [`ray_hit`] per column, but each edge visits only the columns of its angular span.
+pub(crate) fn column_hits(
+    poly: &[[f64; 2]],
+    yaw: f64,
+    n: usize,
+    dir_of: impl Fn(usize) -> [f64; 2],
+    out: &mut Vec<Option<(f64, usize)>>,
+) {
+    out.clear();
+    out.resize(n, None);
+    let k = poly.len();
+    for e in 0..k {
+        let (p, q) = (poly[e], poly[(e + 1) % k]);
+        let d = [q[0] - p[0], q[1] - p[1]];
+        for_columns_between(n, yaw, p[0].atan2(p[1]), q[0].atan2(q[1]), |i| {
+            if let Some(t) = edge_hit(p, d, dir_of(i))
+                && out[i].is_none_or(|(bt, be)| t < bt || (t == bt && e < be))
+            {
+                out[i] = Some((t, e));
+            }
+        });
+    }
 }
 
 /// True when `poly` is a simple polygon (see [`polygon::is_simple`]) with

@@ -9,7 +9,7 @@ use std::f64::consts::{PI, TAU};
 
 use rayon::prelude::*;
 
-use super::geometry::{contains_origin, dir_from_lon, is_simple, rotate};
+use super::geometry::{column_hits, contains_origin, dir_from_lon, for_columns_between, is_simple, rotate};
 
 /// Boundary points of one panorama, one per column.
 #[derive(Debug, Clone)]
@@ -249,47 +249,10 @@ impl Yawed {
         self.dir.len()
     }
 
-    /// Continuous column index of the yawed longitude `lon` (any turn), in `[−0.5, W − 0.5)`.
-    fn column_of(&self, lon: f64) -> f64 {
-        let w = self.len() as f64;
-        (((lon - self.yaw) / TAU + 0.5) * w).rem_euclid(w) - 0.5
-    }
-
-    /// Calls `f(column)` for the columns whose longitude lies on the shorter arc from `a` to `b` (yawed
-    /// longitudes), widened by one column on each side; every column when the arc is within a column of π.
-    fn for_columns_between(&self, a: f64, b: f64, mut f: impl FnMut(usize)) {
-        let n = self.len();
-        let span = (b - a + PI).rem_euclid(TAU) - PI;
-        let step = TAU / n as f64;
-        if span.abs() >= PI - step {
-            (0..n).for_each(f);
-            return;
-        }
-        let start = self.column_of(if span >= 0.0 { a } else { b });
-        let count = (span.abs() / step).ceil() as usize + 3;
-        let first = start.floor() as i64 - 1;
-        for k in 0..count.min(n) as i64 {
-            f((first + k).rem_euclid(n as i64) as usize);
-        }
-    }
-
     /// For every column, the distance along its ray to the nearest edge of `poly` and that edge's index
-    /// (`None` when the ray hits nothing), as [`ray_hit`] per column, but visiting each edge's angular span only.
+    /// (`None` when the ray hits nothing); see [`column_hits`].
     pub fn hits(&self, poly: &[[f64; 2]], out: &mut Vec<Option<(f64, usize)>>) {
-        out.clear();
-        out.resize(self.len(), None);
-        let k = poly.len();
-        for e in 0..k {
-            let (p, q) = (poly[e], poly[(e + 1) % k]);
-            let d = [q[0] - p[0], q[1] - p[1]];
-            self.for_columns_between(p[0].atan2(p[1]), q[0].atan2(q[1]), |i| {
-                if let Some(t) = edge_hit(p, d, self.dir[i])
-                    && out[i].is_none_or(|(bt, be)| t < bt || (t == bt && e < be))
-                {
-                    out[i] = Some((t, e));
-                }
-            });
-        }
+        column_hits(poly, self.yaw, self.len(), |i| self.dir[i], out);
     }
 
     /// Marks in `mask` (resized to the column count) the columns within `skip` radians of any of `lons`.
@@ -297,7 +260,7 @@ impl Yawed {
         mask.clear();
         mask.resize(self.len(), false);
         for &c in lons {
-            self.for_columns_between(c - skip, c + skip, |i| {
+            for_columns_between(self.len(), self.yaw, c - skip, c + skip, |i| {
                 let lon = self.dir[i][0].atan2(self.dir[i][1]);
                 if ((lon - c + PI).rem_euclid(TAU) - PI).abs() < skip {
                     mask[i] = true;
@@ -305,19 +268,6 @@ impl Yawed {
             });
         }
     }
-}
-
-/// Distance along the unit ray `dir` from the origin to the segment `p + s·d` (`s` in `[0, 1]`), with the
-/// tolerances of [`ray_hit`].
-#[inline]
-fn edge_hit(p: [f64; 2], d: [f64; 2], dir: [f64; 2]) -> Option<f64> {
-    let den = dir[0] * d[1] - dir[1] * d[0];
-    if den.abs() < 1e-12 {
-        return None;
-    }
-    let t = (p[0] * d[1] - p[1] * d[0]) / den;
-    let s = (p[0] * dir[1] - p[1] * dir[0]) / den;
-    (t > 1e-9 && (-1e-9..=1.0 + 1e-9).contains(&s)).then_some(t)
 }
 
 /// First wall fit between corner columns `cols` (sorted): each segment's

@@ -38,7 +38,7 @@ use nalgebra::DVector;
 use parse3d_core::CoreError;
 use parse3d_core::equirect;
 
-use super::geometry::{contains_origin, dir_from_lon, is_simple, ray_hit, rotate};
+use super::geometry::{column_hits, contains_origin, dir_from_lon, is_simple, rotate};
 use super::manhattan::Wall;
 use super::one_d::LayoutFit;
 use super::params::{Fit1dParams, Fit2dParams, FitMode};
@@ -226,6 +226,19 @@ impl Scorer<'_> {
         (at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx) * (1.0 - fy) + (at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx) * fy
     }
 
+    /// Linear sample of plane `ch` of `maps` down column `x` at continuous row `y` (clamped): [`Self::sample`]
+    /// at an integer column, without the horizontal wrap and weights.
+    #[inline]
+    fn sample_column(&self, maps: &[f32], ch: usize, x: usize, y: f64) -> f64 {
+        let (w, h) = (self.w, self.h);
+        let y = y.clamp(0.0, (h - 1) as f64);
+        let y0 = y as usize;
+        let y1 = (y0 + 1).min(h - 1);
+        let fy = y - y0 as f64;
+        let plane = &maps[ch * w * h..(ch + 1) * w * h];
+        plane[y0 * w + x] as f64 * (1.0 - fy) + plane[y1 * w + x] as f64 * fy
+    }
+
     #[inline]
     fn log(&self, p: f64) -> f64 {
         p.max(self.log_floor).ln()
@@ -239,16 +252,26 @@ impl Scorer<'_> {
         let poly = room.corners_yawed();
         let (w, h) = (self.w, self.h);
         let (s, c) = (-room.yaw).sin_cos();
+        let mut hits = Vec::new();
+        column_hits(
+            &poly,
+            room.yaw,
+            w,
+            |x| {
+                let d = self.dirs[x];
+                [c * d[0] - s * d[1], s * d[0] + c * d[1]]
+            },
+            &mut hits,
+        );
         let mut edge = 0.0;
         let mut n_edge = 0usize;
-        for x in 0..w {
-            let d = self.dirs[x];
-            let dir = [c * d[0] - s * d[1], s * d[0] + c * d[1]];
-            let Some((t, _)) = ray_hit(&poly, dir) else { return f64::NEG_INFINITY };
-            let yc = equirect::py_from_lat(room.ceiling_z.atan2(t), h);
-            let yf = equirect::py_from_lat((-self.camera_height).atan2(t), h);
+        for (x, hit) in hits.iter().enumerate() {
+            let Some((t, _)) = *hit else { return f64::NEG_INFINITY };
+            // t > 0, so atan(z / t) is atan2(z, t).
+            let yc = equirect::py_from_lat((room.ceiling_z / t).atan(), h);
+            let yf = equirect::py_from_lat((-self.camera_height / t).atan(), h);
             edge +=
-                self.log(self.sample(self.edges, 1, x as f64, yc)) + self.log(self.sample(self.edges, 2, x as f64, yf));
+                self.log(self.sample_column(self.edges, 1, x, yc)) + self.log(self.sample_column(self.edges, 2, x, yf));
             n_edge += 2;
         }
         let (mut wall, mut n_wall, mut corner) = (0.0, 0usize, 0.0);

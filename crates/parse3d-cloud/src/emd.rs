@@ -317,36 +317,11 @@ fn auction_phase(n: usize, cost: &[f32], prices: &mut [f32], x: &mut [usize], y:
     }
 }
 
-/// A dual (lower) bound on the optimal total cost from the prices `p`: `Σ_i u_i − Σ_j (p_j − s_j)` with
-/// `u_i = min_j (c_ij + p_j)` and the column slacks `s_j = min_i (c_ij + p_j − u_i) ≥ 0`. Lowering every price
-/// by its slack leaves each `u_i` unchanged, so this is the plain bound `Σ_i u_i − Σ_j p_j` raised by `Σ_j s_j`.
+/// The dual (lower) bound `Σ_i min_j (c_ij + p_j) − Σ_j p_j` on the optimal total cost.
 fn dual_bound(n: usize, cost: &[f64], prices: &[f64]) -> f64 {
-    let u: Vec<f64> =
-        cost.par_chunks(n).map(|r| r.iter().zip(prices).map(|(&c, &p)| c + p).fold(f64::INFINITY, f64::min)).collect();
-    let slack = cost
-        .par_chunks(n)
-        .zip(u.par_iter())
-        .fold(
-            || vec![f64::INFINITY; n],
-            |mut acc, (r, &ui)| {
-                for ((a, &c), &p) in acc.iter_mut().zip(r).zip(prices) {
-                    let s = c + p - ui;
-                    *a = if s < *a { s } else { *a };
-                }
-                acc
-            },
-        )
-        .reduce(
-            || vec![f64::INFINITY; n],
-            |mut a, b| {
-                for (x, y) in a.iter_mut().zip(b) {
-                    *x = x.min(y);
-                }
-                a
-            },
-        );
-    let lowered: f64 = prices.iter().zip(&slack).map(|(&p, &s)| p - s.max(0.0)).sum();
-    u.iter().sum::<f64>() - lowered
+    let rows: f64 =
+        cost.par_chunks(n).map(|r| r.iter().zip(prices).map(|(&c, &p)| c + p).fold(f64::INFINITY, f64::min)).sum();
+    rows - prices.iter().sum::<f64>()
 }
 
 /// An approximate EMD certified within `rel_tol` (finite, > 0) of the exact
@@ -369,7 +344,6 @@ pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApp
     let eps_floor = max_cost * 1e-6 / n as f32;
     loop {
         auction_phase(n, &cost32, &mut prices32, &mut x, &mut y, eps);
-
         // Both bounds in f64: the primal cost of the matching and the dual bound of any prices.
         let primal = total(&x);
         let prices: Vec<f64> = prices32.iter().map(|&p| p as f64).collect();

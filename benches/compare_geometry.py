@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import ctypes.util
 import importlib
+import importlib.util
 import os
 import platform
 import statistics
@@ -121,14 +122,22 @@ def case_icp(p3d, repeat):
     reg = o3d.pipelines.registration
     s = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(src.astype(np.float64)))
     d = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(dst.astype(np.float64)))
-    d.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(knn=6))
     max_d, iters = 0.1, 30
     criteria = reg.ICPConvergenceCriteria(relative_fitness=1e-6, relative_rmse=1e-6, max_iteration=iters)
     for mode, est in (
         ("point_to_point", reg.TransformationEstimationPointToPoint()),
         ("point_to_plane", reg.TransformationEstimationPointToPlane()),
     ):
-        t_peer, r_peer = median_time(lambda: reg.registration_icp(s, d, max_d, np.eye(4), est, criteria), repeat)
+        def peer():
+            # Like for like: both start from bare points, so the peer estimates its target normals too
+            # (kNN-6, as parse3d) when the mode needs them.
+            target = d
+            if mode == "point_to_plane":
+                target = o3d.geometry.PointCloud(d.points)
+                target.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(knn=6))
+            return reg.registration_icp(s, target, max_d, np.eye(4), est, criteria)
+
+        t_peer, r_peer = median_time(peer, repeat)
         t_ours, (t_mat, rmse) = median_time(
             lambda: p3d.geometry.icp(src, dst, mode=mode, max_distance=max_d, max_iterations=iters), repeat
         )
@@ -136,7 +145,7 @@ def case_icp(p3d, repeat):
         err_ours = np.abs(t_mat - gt).max()
         acc = (f"final rmse: open3d {r_peer.inlier_rmse:.5f}, parse3d {rmse:.5f}; "
                f"max |T - T_true|: open3d {err_peer:.2e}, parse3d {err_ours:.2e}")
-        note = " (parse3d time includes target normals)" if mode == "point_to_plane" else ""
+        note = " (both times include the target normals)" if mode == "point_to_plane" else ""
         report(f"ICP {mode}, 10k", "open3d", t_peer, t_ours, acc + note)
 
 
@@ -199,15 +208,21 @@ def case_voxels(p3d, repeat):
     origin = (lo + hi) / 2 - side / 2
     size = side / n
     vf = v.astype(np.float64)
-    t_peer, ijk = median_time(lambda: pcu.voxelize_triangle_mesh(vf, f.astype(np.int32), size, origin), repeat)
+    # point-cloud-utils' voxel_origin is the centre of voxel (0, 0, 0), not its corner.
+    centre0 = origin + 0.5 * size
+    t_peer, ijk = median_time(lambda: pcu.voxelize_triangle_mesh(vf, f.astype(np.int32), size, centre0), repeat)
     t_ours, ours = median_time(lambda: p3d.geometry.voxelize(v, f, n, solid=False), repeat)
     theirs = np.zeros((n, n, n), dtype=bool)
     ijk = np.asarray(ijk)
     keep = ((ijk >= 0) & (ijk < n)).all(axis=1)
     theirs[tuple(ijk[keep].T)] = True
     iou = p3d.geometry.voxel_iou(ours, theirs)
+    # parse3d keeps every voxel a triangle overlaps (exact separating-axis test); report how the sets nest.
+    only_peer, only_ours = int((theirs & ~ours).sum()), int((ours & ~theirs).sum())
+    area = 0.5 * np.linalg.norm(np.cross(vf[f[:, 1]] - vf[f[:, 0]], vf[f[:, 2]] - vf[f[:, 0]]), axis=1).sum()
     report(f"surface voxels 128^3 ({name})", "point-cloud-utils", t_peer, t_ours,
-           f"IoU of the two voxel sets {iou:.4f} ({ours.sum()} vs {theirs.sum()} voxels)")
+           f"IoU {iou:.4f}: parse3d {ours.sum()} voxels, peer {theirs.sum()} ({only_peer} not in parse3d's, "
+           f"{only_ours} of parse3d's missing); surface area / voxel face = {area / size ** 2:.0f}")
 
 
 def bumpy_wall(n: int) -> tuple[np.ndarray, np.ndarray]:
@@ -228,7 +243,9 @@ def case_render(p3d, repeat):
     fx, cx, cy, w, h = 525.0, 319.5, 239.5, 640, 480
     for label, n in (("10k", 71), ("100k", 224)):
         v, f = bumpy_wall(n)
-        k = o3d.core.Tensor([[fx, 0, cx], [0, fx, cy], [0, 0, 1]], o3d.core.Dtype.Float64)
+        # Open3D casts pixel (u, v) through (u + 0.5, v + 0.5): its principal point is ours (OpenCV integer
+        # pixel centres, CONVENTIONS.md) plus half a pixel.
+        k = o3d.core.Tensor([[fx, 0, cx + 0.5], [0, fx, cy + 0.5], [0, 0, 1]], o3d.core.Dtype.Float64)
         pose = o3d.core.Tensor(np.eye(4), o3d.core.Dtype.Float64)
 
         def peer():
@@ -253,7 +270,7 @@ def case_poisson_disk(p3d, repeat):
     name, v, f = load_bunny()
     mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(v), o3d.utility.Vector3iVector(f.astype(np.int32)))
     n = 10_000
-    t_peer, pcd = median_time(lambda: mesh.sample_points_poisson_disk(n, init_factor=5, seed=1), repeat)
+    t_peer, pcd = median_time(lambda: mesh.sample_points_poisson_disk(n, init_factor=5), repeat)
     t_ours, pts = median_time(lambda: p3d.geometry.sample_poisson_disk(v, f, n, seed=1), repeat)
 
     def nn_spread(x):

@@ -168,6 +168,10 @@ fn tri_box_overlap(v: &[[f64; 3]; 3], h: &[f64; 3]) -> bool {
     d.abs() <= r
 }
 
+/// Margin, in voxels, by which the candidate ranges of [`rasterise_triangle`] are widened so that rounding never
+/// drops a voxel the exact overlap test would keep.
+const SPAN_EPS: f64 = 1e-7;
+
 /// Marks the voxels overlapped by triangle `t` in the bitset `bits`.
 fn rasterise_triangle(mesh: &TriMesh, t: usize, spec: &GridSpec, bits: &[AtomicU64]) {
     let corners = mesh.triangle_corners(t);
@@ -181,9 +185,10 @@ fn rasterise_triangle(mesh: &TriMesh, t: usize, spec: &GridSpec, bits: &[AtomicU
         if hi < 0.0 || lo > n {
             return None;
         }
-        // Closed boxes: a corner exactly on a voxel face touches both voxels.
-        let first = (lo.floor() - 1.0).max(0.0) as usize;
-        let last = (hi.floor() as usize + 1).min(spec.dims[a] - 1);
+        // Voxel i is the closed interval [i, i + 1]: the span [lo, hi] touches voxels ceil(lo) − 1 ..= floor(hi)
+        // (both neighbours of a face it ends on), widened by a rounding margin; the exact test decides.
+        let first = ((lo - SPAN_EPS).ceil() - 1.0).max(0.0) as usize;
+        let last = ((hi + SPAN_EPS).floor().max(0.0) as usize).min(spec.dims[a] - 1);
         Some((first, last))
     };
     let (Some((i0, i1)), Some((j0, j1)), Some((k0, k1))) = (range(0), range(1), range(2)) else {
@@ -206,8 +211,8 @@ fn rasterise_triangle(mesh: &TriMesh, t: usize, spec: &GridSpec, bits: &[AtomicU
                 let zs = [z(x0, y0), z(x0, y1), z(x1, y0), z(x1, y1)];
                 let zlo = zs.iter().copied().fold(f64::INFINITY, f64::min);
                 let zhi = zs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                ka = ka.max((zlo.floor() - 1.0).max(0.0) as usize);
-                kb = kb.min((zhi.floor().max(0.0) as usize).saturating_add(1));
+                ka = ka.max(((zlo - SPAN_EPS).ceil() - 1.0).max(0.0) as usize);
+                kb = kb.min((zhi + SPAN_EPS).floor().max(0.0) as usize);
             }
             for k in ka..=kb.min(spec.dims[2] - 1) {
                 let c = [i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5];

@@ -237,7 +237,8 @@ fn eliminate(points: &[[f32; 3]], n: usize, r_max: f64, r_min: f64) -> Vec<u32> 
     let two_r = 2.0 * r_max;
     let (offsets, nbrs) = neighbours(points, two_r);
     let weight = |d: f32| -> f64 {
-        let d = (d as f64).max(r_min);
+        // Weight limiting: distances below 2 r_min (the counterpart of the 2 r_max neighbourhood) all weigh the same.
+        let d = (d as f64).max(2.0 * r_min);
         (1.0 - d / two_r).max(0.0).powi(8)
     };
     let mut w: Vec<f64> = (0..m)
@@ -406,6 +407,14 @@ mod tests {
         assert_eq!(s.points.len(), 3000);
         let (lo, hi) = m.bounds().unwrap();
         assert!(s.points.iter().all(|p| (0..3).all(|k| p[k] >= lo[k] - 1e-6 && p[k] <= hi[k] + 1e-6)));
+        // Even spacing: nearest-neighbour distances vary little and none is much below their mean (uniform
+        // samples of the same count have a coefficient of variation near 0.5 and near-coincident pairs).
+        let d: Vec<f64> = nn_distances(&s.points).iter().map(|&x| x as f64).collect();
+        assert!(d.iter().all(|x| x.is_finite()));
+        let mean = d.iter().sum::<f64>() / d.len() as f64;
+        let cv = (d.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / d.len() as f64).sqrt() / mean;
+        let min = d.iter().copied().fold(f64::INFINITY, f64::min);
+        assert!(cv < 0.1 && min > 0.8 * mean, "NN distance CV {cv:.3}, min / mean {:.3}", min / mean);
     }
 
     proptest! {

@@ -458,15 +458,22 @@ pub(crate) fn refine(pts: &ColumnPoints, yw: &Yawed, model: &mut Model, iteratio
             }
         }
         let mut next = model.clone();
+        let mut moved = 0.0f64;
         for (wall, s) in next.walls.iter_mut().zip(&sums) {
             if s.n >= 2 {
-                wall.offset = s.fit(wall.axis).0;
+                let offset = s.fit(wall.axis).0;
+                moved = moved.max((offset - wall.offset).abs());
+                wall.offset = offset;
             }
         }
         if !is_valid(&next, min_edge) {
             return;
         }
         *model = next;
+        // Converged: another pass would assign the same columns.
+        if moved <= 1e-9 * (1.0 + pts.camera_height) {
+            return;
+        }
     }
 }
 

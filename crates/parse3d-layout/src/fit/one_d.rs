@@ -41,6 +41,9 @@ use super::params::{Fit1dParams, FitMode};
 use super::peaks::{Peak, find_peaks};
 use crate::{Layout, LayoutError};
 
+/// Most column re-assignment passes of a rectangle started from the boundary alone (they stop once converged).
+const RECTANGLE_REFINE_PASSES: usize = 60;
+
 /// A fitted room with what the fitter decided on the way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LayoutFit {
@@ -172,7 +175,10 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
                 }
             }
         }
-        if let Some(m) = rectangle_init(&pts, &yw) {
+        if let Some(mut m) = rectangle_init(&pts, &yw) {
+            // The medians of the four diagonal sectors start long rooms short (a corridor's side walls fill its
+            // end sectors); re-assigning columns by ray hits walks the end walls out, a few columns per pass.
+            refine(&pts, &yw, &mut m, RECTANGLE_REFINE_PASSES, skip, min_edge);
             consider(m, Vec::new());
         }
         best

@@ -1,6 +1,7 @@
 """Accuracy of a layout-1d model, measured by ``parse3d eval-layout``, for the model card.
 
-``python -m parse3d_train.evaluate --model M.onnx [--parse3d PATH] [--synthetic N] [--real LAYOUT_DIR] --out DIR``
+``python -m parse3d_train.evaluate --model M.onnx [--parse3d PATH] [--synthetic N] [--real LAYOUT_DIR] [--flip-tta]
+--out DIR``
 
 - **Held-out synthetic rooms**: seeds from 1,000,000 on (training uses 0..N), tilted by up to 10°, rendered by
   ``parse3d.synth.room``; ``parse3d layout`` aligns them itself, and the ground-truth corners are carried into its
@@ -52,7 +53,7 @@ def _eval(parse3d, pred_dir, gt_dir):
     return json.loads(out.stdout)
 
 
-def synthetic(parse3d, model, out, n):
+def synthetic(parse3d, model, out, n, extra=()):
     """Held-out synthetic rooms: ``eval-layout`` JSON plus the count of rooms without a layout."""
     import numpy as np
     from PIL import Image
@@ -71,7 +72,7 @@ def synthetic(parse3d, model, out, n):
         Image.fromarray(room["image"]).save(os.path.join(img_dir, stem + ".png"))
         rooms[stem] = room
     layout_out = os.path.join(out, "synthetic", "layout")
-    _run_layout(parse3d, model, img_dir, layout_out)
+    _run_layout(parse3d, model, img_dir, layout_out, extra=list(extra))
     for stem, room in rooms.items():
         align_path = os.path.join(layout_out, stem, "align.json")
         if not os.path.exists(align_path):
@@ -88,7 +89,7 @@ def synthetic(parse3d, model, out, n):
     return result
 
 
-def real(parse3d, model, out, layout_dir):
+def real(parse3d, model, out, layout_dir, extra=()):
     """Real panoramas with ground truth: ``eval-layout`` JSON plus the count of panoramas without a layout."""
     import numpy as np
 
@@ -108,7 +109,7 @@ def real(parse3d, model, out, layout_dir):
             np.savetxt(os.path.join(gt_dir, stem + ".txt"), pts, fmt="%.3f")
             stems.append(stem)
     layout_out = os.path.join(out, "real", "layout")
-    _run_layout(parse3d, model, img_dir, layout_out, extra=["--no-align"])
+    _run_layout(parse3d, model, img_dir, layout_out, extra=["--no-align", *extra])
     pred_dir = os.path.join(out, "real", "pred")
     found = _collect_predictions(layout_out, pred_dir, stems)
     result = _eval(parse3d, pred_dir, gt_dir)
@@ -124,13 +125,15 @@ def main(argv=None) -> int:
     ap.add_argument("--synthetic", type=int, default=100, help="held-out synthetic rooms (0 to skip)")
     ap.add_argument("--real", default=None, help="the shared data's layout folder (skipped when absent)")
     ap.add_argument("--out", required=True)
+    ap.add_argument("--flip-tta", action="store_true", help="run parse3d layout with --flip-tta")
     args = ap.parse_args(argv)
+    extra = ["--flip-tta"] if args.flip_tta else []
     os.makedirs(args.out, exist_ok=True)
-    summary = {"model": os.path.abspath(args.model)}
+    summary = {"model": os.path.abspath(args.model), "flip_tta": args.flip_tta}
     if args.synthetic:
-        summary["synthetic"] = synthetic(args.parse3d, args.model, args.out, args.synthetic)
+        summary["synthetic"] = synthetic(args.parse3d, args.model, args.out, args.synthetic, extra)
     if args.real and os.path.isdir(args.real):
-        summary["real"] = real(args.parse3d, args.model, args.out, args.real)
+        summary["real"] = real(args.parse3d, args.model, args.out, args.real, extra)
     with open(os.path.join(args.out, "summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     for key in ("synthetic", "real"):

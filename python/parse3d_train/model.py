@@ -16,8 +16,8 @@ Why this design: HorizonNet showed that room layout is well described by three v
 a recurrent layer over columns gives the global context needed for occluded corners; its ResNet-50 encoder,
 however, is 5-10x more compute than the layout task needs on a CPU. This network keeps HorizonNet's 1D
 representation (so its outputs can be post-processed by any HorizonNet-compatible fitter, parse3d's included),
-its height compression and its BiLSTM, with a small ResNet encoder (about 3 M parameters) so that CPU inference
-stays in the tens of milliseconds. Horizontal circular padding makes the network respect the panorama's wrap.
+its height compression and its BiLSTM, with a small ResNet encoder (4.0 M parameters, most of them in the last stage and the BiLSTM) so that CPU
+inference stays in the tens of milliseconds. Horizontal circular padding makes the network respect the panorama's wrap.
 
 Training data: parse3d's synthetic rooms (:mod:`parse3d_train.dataset`); expect a domain gap on real photos until
 it is fine-tuned on real layout datasets (their licences are research-only).

@@ -95,8 +95,11 @@ def test_bad_images_are_value_errors():
         model.predict(np.zeros((480, 640, 3), np.uint8))
 
 
-def test_bundled_model_absent_says_so():
-    if (pathlib.Path(__file__).resolve().parents[2] / "assets" / "models" / "layout-1d.onnx").exists():
-        pytest.skip("the bundled model is shipped")
-    with pytest.raises(ValueError, match="not shipped yet"):
-        parse3d.LayoutModel()
+def test_bundled_model_is_packaged_and_runs():
+    model = parse3d.LayoutModel()
+    assert model.contract == "layout-1d"
+    assert model.input_shape == (1, 3, 512, 1024)
+    sample = pathlib.Path(__file__).resolve().parents[2] / "assets" / "samples" / "room.png"
+    room = model.predict(str(sample))
+    assert len(room["uv"]) >= 8 and len(room["uv"]) % 2 == 0
+    assert room["z0"] > 0 > room["z1"]

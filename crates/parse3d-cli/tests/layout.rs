@@ -199,9 +199,12 @@ fn missing_runtime_and_missing_model_say_what_to_do() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("pip install") && err.contains("ORT_DYLIB_PATH"), "{err}");
 
+    // A copy of the program outside the checkout, run outside it, finds no bundled model and says what to do.
     let pano = dir.path().join("p.png");
     write_pano(&pano, 64, 32);
-    let o = bin()
+    let exe = dir.path().join("parse3d");
+    std::fs::copy(env!("CARGO_BIN_EXE_parse3d"), &exe).unwrap();
+    let o = Command::new(&exe)
         .current_dir(dir.path())
         .env("PARSE3D_MODELS", dir.path())
         .arg("layout")
@@ -212,7 +215,26 @@ fn missing_runtime_and_missing_model_say_what_to_do() {
         .unwrap();
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("not shipped yet") && err.contains("--model"), "{err}");
+    assert!(err.contains("was not found") && err.contains("PARSE3D_MODELS") && err.contains("--model"), "{err}");
+}
+
+#[test]
+fn the_bundled_model_runs_without_a_model_flag() {
+    if !have_runtime() {
+        return;
+    }
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/samples/room.png");
+    let dir = tempfile::tempdir().unwrap();
+    let o = bin().arg("layout").arg(&sample).arg("-o").arg(dir.path()).output().unwrap();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let room = dir.path().join("room");
+    let layout = std::fs::read_to_string(room.join("layout.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&layout).unwrap();
+    let uv = v["uv"].as_array().expect("uv");
+    assert!(uv.len() >= 8 && uv.len().is_multiple_of(2), "{layout}");
+    assert!(v["z0"].as_f64().unwrap() > 0.0 && v["z1"].as_f64().unwrap() < 0.0, "{layout}");
+    check_room_files(&room, true);
 }
 
 #[test]

@@ -291,12 +291,12 @@ impl LayoutModel {
 }
 
 /// Where the bundled layout-1d model is, looking in `PARSE3D_MODELS` (a
-/// folder holding `layout-1d.onnx`), then for [`BUNDLED_MODEL`] in the
-/// current folder and the folders above it, then beside and above the
-/// running program.
+/// folder holding `layout-1d.onnx`; the Python package sets it to the copy
+/// inside the wheel), then for [`BUNDLED_MODEL`] in the current folder and
+/// the folders above it, then beside and above the running program.
 ///
-/// parse3d's own layout-1d network is not trained yet, so the file is not
-/// shipped: the error says so and how to pass a model instead.
+/// The error, when none is found, lists where it looked and how to pass a
+/// model instead.
 pub fn bundled_model() -> Result<PathBuf, InferError> {
     let mut tried = Vec::new();
     if let Some(dir) = std::env::var_os("PARSE3D_MODELS") {
@@ -320,9 +320,9 @@ pub fn bundled_model() -> Result<PathBuf, InferError> {
     Err(InferError::Unavailable {
         what: "the bundled layout model".into(),
         detail: format!(
-            "{BUNDLED_MODEL} is not shipped yet (parse3d's own layout-1d network is not trained; looked at {}); \
-             pass --model PATH (Python: LayoutModel(path=...)) with a layout-1d or layout-2d ONNX model, e.g. a \
-             HorizonNet export with --contract layout-1d (see MODELS.md)",
+            "{BUNDLED_MODEL} was not found (looked at {}); run from a parse3d checkout or installation, set \
+             PARSE3D_MODELS to the folder holding layout-1d.onnx, or pass --model PATH (Python: \
+             LayoutModel(path=...)) with a layout-1d or layout-2d ONNX model (see MODELS.md)",
             tried.join(", ")
         ),
     })

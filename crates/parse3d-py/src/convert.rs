@@ -6,6 +6,17 @@ use pyo3::prelude::*;
 
 use parse3d_core::CoreError;
 
+/// The elements of a numpy array in C order: one copy of the buffer when it is C-contiguous (the usual case),
+/// else an element-wise walk.
+pub fn elements<T: numpy::Element + Copy, D: numpy::ndarray::Dimension>(
+    arr: &numpy::PyReadonlyArray<'_, T, D>,
+) -> Vec<T> {
+    match arr.as_slice() {
+        Ok(s) => s.to_vec(),
+        Err(_) => arr.as_array().iter().copied().collect(),
+    }
+}
+
 /// Maps a core error to `OSError` (files) or `ValueError` (everything else).
 pub fn core_err(e: CoreError) -> PyErr {
     match e {

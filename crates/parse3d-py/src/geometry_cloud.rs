@@ -203,8 +203,7 @@ fn voxel_iou(py: Python<'_>, a: PyReadonlyArrayDyn<'_, bool>, b: PyReadonlyArray
             b.shape()
         )));
     }
-    let (va, vb): (Vec<bool>, Vec<bool>) =
-        (a.as_array().iter().copied().collect(), b.as_array().iter().copied().collect());
+    let (va, vb): (Vec<bool>, Vec<bool>) = (crate::convert::elements(&a), crate::convert::elements(&b));
     py.detach(|| occupancy_iou(&va, &vb)).map_err(cloud_err)
 }
 

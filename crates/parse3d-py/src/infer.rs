@@ -23,11 +23,11 @@ use crate::convert::{core_err, infer_err};
 fn image_arg(obj: &Bound<'_, PyAny>) -> PyResult<Image<u8>> {
     if let Ok(arr) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
         let (h, w, c) = hwc(arr.shape())?;
-        return Image::from_vec(w, h, c, arr.as_array().iter().copied().collect()).map_err(core_err);
+        return Image::from_vec(w, h, c, crate::convert::elements(&arr)).map_err(core_err);
     }
     if let Ok(arr) = obj.extract::<PyReadonlyArrayDyn<'_, f32>>() {
         let (h, w, c) = hwc(arr.shape())?;
-        let img = Image::from_vec(w, h, c, arr.as_array().iter().copied().collect()).map_err(core_err)?;
+        let img = Image::from_vec(w, h, c, crate::convert::elements(&arr)).map_err(core_err)?;
         img.check_finite("image").map_err(core_err)?;
         return Ok(img.to_u8());
     }
@@ -46,8 +46,8 @@ fn hwc(shape: &[usize]) -> PyResult<(usize, usize, usize)> {
 
 /// A layout network ready to run: `LayoutModel(path=None, contract=None, threads=None, ...)`.
 ///
-/// `path=None` uses the bundled model (assets/models/layout-1d.onnx), which is
-/// not shipped yet: then a ValueError says so. `contract`, `input_name`,
+/// `path=None` uses the bundled model (assets/models/layout-1d.onnx, also
+/// shipped inside the wheel). `contract`, `input_name`,
 /// `outputs` ("role=name,...") and `logits` override the model's metadata
 /// (see MODELS.md). `predict` returns the fitted room as a dict (parse3d's
 /// layout JSON: metric floor polygon, heights, HorizonNet `uv` for the

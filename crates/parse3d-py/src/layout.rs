@@ -177,7 +177,7 @@ impl Layout {
                         t.shape()
                     )));
                 };
-                let data: Vec<u8> = t.as_array().iter().copied().collect();
+                let data: Vec<u8> = crate::convert::elements(&t);
                 Some(Image::from_vec(w, h, 3, data).map_err(crate::convert::core_err)?)
             }
         };
@@ -272,8 +272,8 @@ fn fit_1d(
 ) -> PyResult<Layout> {
     check_1d_shapes(bon.shape(), cor.shape()).map_err(layout_err)?;
     let params = Fit1dParams { mode: mode_of(mode)?, camera_height_m: camera_height, ..Fit1dParams::default() };
-    let b: Vec<f32> = bon.as_array().iter().copied().collect();
-    let c: Vec<f32> = cor.as_array().iter().copied().collect();
+    let b: Vec<f32> = crate::convert::elements(&bon);
+    let c: Vec<f32> = crate::convert::elements(&cor);
     let fit = py.detach(|| parse3d_layout::fit::fit_1d(&b, &c, &params)).map_err(layout_err)?;
     Ok(Layout { inner: fit.layout })
 }
@@ -292,8 +292,8 @@ fn fit_2d(
 ) -> PyResult<Layout> {
     let (w, h) = check_2d_shapes(edges.shape(), corners.shape()).map_err(layout_err)?;
     let params = Fit2dParams { mode: mode_of(mode)?, camera_height_m: camera_height, ..Fit2dParams::default() };
-    let e: Vec<f32> = edges.as_array().iter().copied().collect();
-    let c: Vec<f32> = corners.as_array().iter().copied().collect();
+    let e: Vec<f32> = crate::convert::elements(&edges);
+    let c: Vec<f32> = crate::convert::elements(&corners);
     let fit = py.detach(|| parse3d_layout::fit::fit_2d(&e, &c, w, h, &params)).map_err(layout_err)?;
     Ok(Layout { inner: fit.layout })
 }

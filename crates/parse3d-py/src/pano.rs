@@ -36,7 +36,7 @@ fn image_of<T: numpy::Element + Copy>(arr: &PyReadonlyArrayDyn<'_, T>, what: &st
             )));
         }
     };
-    let data: Vec<T> = arr.as_array().iter().copied().collect();
+    let data: Vec<T> = crate::convert::elements(arr);
     let img = Image::from_vec(w, h, c, data).map_err(crate::convert::core_err)?;
     Ok((img, flat))
 }

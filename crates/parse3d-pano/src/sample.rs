@@ -331,7 +331,10 @@ impl Taps {
             // Shifted by one column, into the range of `floor_small` for every column in [-1, w).
             let xs = px[k] + 1.0;
             outside += !(xs >= 0.0 && xs < wf1) as u32;
-            let (x0p, f) = floor_small(xs);
+            let (x0p, _) = floor_small(xs);
+            // The fraction from the unshifted column, as the per-pixel gather takes it.
+            let f = px[k] - (x0p - 1) as f32;
+            let (x0p, f) = if f < 0.0 && x0p > 0 { (x0p - 1, f + 1.0) } else { (x0p, f) };
             fxs[k] = f;
             wxs[k] = fixed_weight(f);
             let c0 = if x0p <= 0 { wi - 1 } else { x0p - 1 };
@@ -477,8 +480,15 @@ fn gather_equirect_row_n<T: Sample, const N: usize>(img: &Image<T>, px: &[f32], 
         // [-0.5, w - 0.5), anything else (far columns, NaN) takes the slow wrap.
         let xs = x + 1.0;
         let (x0, fx) = if xs >= 0.0 && xs < wf1 {
-            let x0p = xs as usize;
-            (if x0p == 0 { w - 1 } else { x0p - 1 }, xs - x0p as f32)
+            let mut x0p = xs as usize;
+            // The fraction comes from the unshifted column, exactly: `x + 1` may have rounded (it has one bit less
+            // just below a power of two), and may have rounded up to the next integer.
+            let mut f = x - (x0p as f32 - 1.0);
+            if f < 0.0 && x0p > 0 {
+                x0p -= 1;
+                f += 1.0;
+            }
+            (if x0p == 0 { w - 1 } else { x0p - 1 }, f)
         } else {
             let xw = x.rem_euclid(w as f32);
             // `as` saturates and maps NaN to 0 (the NaN weight then gives NaN, or 0 for u8).

@@ -25,7 +25,9 @@ pub(crate) fn dir_from_lon(lon: f64) -> [f64; 2] {
 
 /// Distance from the origin along unit direction `dir` to the first edge of
 /// the closed polygon `poly`, with the index of that edge (edge `k` runs from
-/// corner `k` to corner `k + 1`). `None` when the ray hits nothing.
+/// corner `k` to corner `k + 1`). `None` when the ray hits nothing. The
+/// reference [`column_hits`] is tested against.
+#[cfg(test)]
 pub(crate) fn ray_hit(poly: &[[f64; 2]], dir: [f64; 2]) -> Option<(f64, usize)> {
     let n = poly.len();
     let mut best: Option<(f64, usize)> = None;
@@ -41,7 +43,7 @@ pub(crate) fn ray_hit(poly: &[[f64; 2]], dir: [f64; 2]) -> Option<(f64, usize)> 
 }
 
 /// Distance along the unit ray `dir` from the origin to the segment `p + s·d` (`s` in `[0, 1]`), with the
-/// tolerances of [`ray_hit`].
+/// tolerances of `ray_hit`.
 #[inline]
 fn edge_hit(p: [f64; 2], d: [f64; 2], dir: [f64; 2]) -> Option<f64> {
     let den = dir[0] * d[1] - dir[1] * d[0];
@@ -74,7 +76,7 @@ pub(crate) fn for_columns_between(n: usize, yaw: f64, a: f64, b: f64, mut f: imp
 
 /// For every column `i` of an `n`-column panorama (unit ray `dir_of(i)`, at yawed longitude
 /// `lon_from_px(i) + yaw`), the distance to the nearest edge of `poly` and that edge's index, or `None`: the
-/// same as [`ray_hit`] per column, but each edge visits only the columns of its angular span.
+/// same as `ray_hit` per column, but each edge visits only the columns of its angular span.
 pub(crate) fn column_hits(
     poly: &[[f64; 2]],
     yaw: f64,

@@ -10,13 +10,13 @@ use std::f64::consts::{PI, TAU};
 use parse3d_core::fast_math;
 use rayon::prelude::*;
 
-use super::geometry::{column_hits, contains_origin, dir_from_lon, for_columns_between, is_simple, rotate};
+use super::geometry::{column_hits, contains_origin, dir_from_lon, for_columns_between, is_simple};
 
 /// Boundary points of one panorama, one per column.
 #[derive(Debug, Clone)]
 pub(crate) struct ColumnPoints {
-    /// Longitude of each column (camera frame).
-    pub lon: Vec<f64>,
+    /// Floor-plane unit direction of each column (camera frame).
+    pub dir: Vec<[f64; 2]>,
     /// Ceiling boundary angle below the horizon (negative), radians.
     pub v_ceil: Vec<f64>,
     /// Floor boundary angle below the horizon (positive), radians.
@@ -46,11 +46,18 @@ impl ColumnPoints {
         let max_angle = 0.5 * PI - 1e-3;
         let ok_f = |v: f64| v > min_angle && v < max_angle;
         let ok_c = |v: f64| -v > min_angle && -v < max_angle;
+        // Per column: sine and tangent of the ceiling angle (upward, positive) and of the floor angle.
+        let trig = |v: f32| {
+            let (s, c) = (v as f64).sin_cos();
+            (s, s / c)
+        };
+        let ceil_trig: Vec<(f64, f64)> = v_ceil.iter().map(|&v| trig(-v)).collect();
+        let floor_trig: Vec<(f64, f64)> = v_floor.iter().map(|&v| trig(v)).collect();
         // Ceiling height from the per-column ratio of the two boundaries.
         let mut ratios: Vec<f64> = (0..w)
             .filter_map(|i| {
                 let (vc, vf) = (v_ceil[i] as f64, v_floor[i] as f64);
-                (ok_f(vf) && ok_c(vc)).then(|| (-vc).tan() / vf.tan())
+                (ok_f(vf) && ok_c(vc)).then(|| ceil_trig[i].1 / floor_trig[i].1)
             })
             .collect();
         if ratios.len() < 8 {
@@ -60,8 +67,8 @@ impl ColumnPoints {
         ratios.select_nth_unstable_by(mid, f64::total_cmp);
         let ceiling_z = camera_height_m * ratios[mid];
         let mut pts = Self {
-            lon: Vec::with_capacity(w),
-            v_ceil: Vec::with_capacity(w),
+            dir: (0..w).map(|i| dir_from_lon(parse3d_core::equirect::lon_from_px(i as f64, w))).collect(),
+            v_ceil: v_ceil.iter().map(|&v| v as f64).collect(),
             v_floor: v_floor.iter().map(|&v| v as f64).collect(),
             camera_height: camera_height_m,
             ceiling_z,
@@ -69,21 +76,19 @@ impl ColumnPoints {
             w: vec![0.0; w],
         };
         for i in 0..w {
-            pts.lon.push(parse3d_core::equirect::lon_from_px(i as f64, w));
-            pts.v_ceil.push(v_ceil[i] as f64);
-            let (vc, vf) = (v_ceil[i] as f64, v_floor[i] as f64);
+            let (vc, vf) = (pts.v_ceil[i], pts.v_floor[i]);
             let (mut sw, mut swd) = (0.0, 0.0);
             if ok_f(vf) {
-                let s2 = vf.sin().powi(2);
-                let wf = (s2 / camera_height_m).powi(2);
+                let (sin, tan) = floor_trig[i];
+                let wf = (sin * sin / camera_height_m).powi(2);
                 sw += wf;
-                swd += wf * camera_height_m / vf.tan();
+                swd += wf * camera_height_m / tan;
             }
             if ok_c(vc) {
-                let s2 = vc.sin().powi(2);
-                let wc = (s2 / ceiling_z).powi(2);
+                let (sin, tan) = ceil_trig[i];
+                let wc = (sin * sin / ceiling_z).powi(2);
                 sw += wc;
-                swd += wc * ceiling_z / (-vc).tan();
+                swd += wc * ceiling_z / tan;
             }
             if sw > 0.0 {
                 pts.d[i] = swd / sw;
@@ -106,7 +111,7 @@ impl ColumnPoints {
     /// Point of column `i` in the camera frame.
     #[inline]
     pub fn point(&self, i: usize) -> [f64; 2] {
-        let dir = dir_from_lon(self.lon[i]);
+        let dir = self.dir[i];
         [self.d[i] * dir[0], self.d[i] * dir[1]]
     }
 }
@@ -115,8 +120,10 @@ impl ColumnPoints {
 /// `(−π/4, π/4]`) from the boundary points: for each candidate yaw the
 /// points are turned into the candidate frame and binned (soft binning) along
 /// both axes; points on walls parallel to the axes pile up in few bins, so the
-/// yaw maximising the sum of squared bin weights wins. A coarse grid is
-/// refined twice around its best value.
+/// yaw maximising the sum of squared bin weights wins. A coarse 2° grid over
+/// every sixteenth point is refined on a 0.5° grid over every second point, then
+/// on a 0.1° grid (±0.3°) over all points, and a parabola through the best value and
+/// its neighbours gives the final yaw when it scores at least as well.
 pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
     let mut ds: Vec<f64> = (0..pts.len()).filter(|&i| pts.w[i] > 0.0).map(|i| pts.d[i]).collect();
     if ds.len() < 8 {
@@ -129,46 +136,169 @@ pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
     let mut ws: Vec<f64> = (0..pts.len()).filter(|&i| pts.w[i] > 0.0).map(|i| pts.w[i]).collect();
     ws.select_nth_unstable_by(mid, f64::total_cmp);
     let median_w = ws[mid];
-    let points: Vec<([f64; 2], f64)> = (0..pts.len())
-        .filter(|&i| pts.w[i] > 0.0 && pts.d[i] < reach)
-        .map(|i| (pts.point(i), (pts.w[i] / median_w).min(1.0)))
-        .collect();
+    let mut all = YawPoints::default();
+    for i in (0..pts.len()).filter(|&i| pts.w[i] > 0.0 && pts.d[i] < reach) {
+        let p = pts.point(i);
+        all.push(p[0] as f32, p[1] as f32, (pts.w[i] / median_w).min(1.0) as f32);
+    }
     let bin = 0.01 * median_d;
-    let nbins = (2.0 * reach / bin).ceil() as usize + 2;
-    let inv_bin = 1.0 / bin;
-    // `stride` > 1 scores every stride-th point only (the coarse stage).
-    let score = |yaw: f64, stride: usize| -> f64 {
-        let (s, c) = (-yaw).sin_cos();
-        let mut hist = vec![0.0f64; 2 * nbins];
-        for &(p, w) in points.iter().step_by(stride) {
-            let q = [c * p[0] - s * p[1], s * p[0] + c * p[1]];
-            for a in 0..2 {
-                // Non-negative (points lie within `reach`), so truncation is the floor.
-                let x = ((q[a] + reach) * inv_bin).max(0.0);
-                let b0 = (x as usize).min(nbins - 2);
-                let f = (x - b0 as f64).min(1.0);
-                hist[a * nbins + b0] += w * (1.0 - f);
-                hist[a * nbins + b0 + 1] += w * f;
+    let scorer =
+        YawScorer { reach: reach as f32, inv_bin: (1.0 / bin) as f32, nbins: (2.0 * reach / bin).ceil() as usize + 2 };
+    let (every_16th, every_4th) = (all.every(16), all.every(4));
+    let search = |points: &YawPoints, center: f64, half: f64, steps: usize| -> Vec<(f64, f64)> {
+        // One job (and one scratch) per thread.
+        let per_job = (steps + 1).div_ceil(rayon::current_num_threads().max(1));
+        (0..steps + 1)
+            .into_par_iter()
+            .with_min_len(per_job)
+            .map_init(
+                || YawScratch::new(scorer.nbins, points.len()),
+                |scratch, k| {
+                    let y = center - half + 2.0 * half * k as f64 / steps as f64;
+                    (scorer.score(points, y, scratch), y)
+                },
+            )
+            .collect()
+    };
+    // The first best value, as a sequential scan would keep.
+    let best_of = |s: &[(f64, f64)]| (0..s.len()).fold(0, |b, k| if s[k].0 > s[b].0 { k } else { b });
+    let coarse = search(&every_16th, 0.0, PI / 4.0, 45);
+    let mid_grid = search(&every_4th, coarse[best_of(&coarse)].1, 2f64.to_radians(), 8);
+    let fine = search(&all, mid_grid[best_of(&mid_grid)].1, 0.3f64.to_radians(), 6);
+    let k = best_of(&fine);
+    let mut yaw = fine[k].1;
+    if k > 0 && k + 1 < fine.len() {
+        let (a, b, c) = (fine[k - 1].0, fine[k].0, fine[k + 1].0);
+        let den = a - 2.0 * b + c;
+        if den < 0.0 {
+            let step = fine[k + 1].1 - fine[k].1;
+            let y = fine[k].1 + (0.5 * (a - c) / den).clamp(-0.5, 0.5) * step;
+            if scorer.score(&all, y, &mut YawScratch::new(scorer.nbins, all.len())) >= b {
+                yaw = y;
             }
         }
-        hist.iter().map(|h| h * h).sum()
-    };
-    let search = |center: f64, half: f64, steps: usize, stride: usize| -> f64 {
-        (0..=steps)
-            .into_par_iter()
-            .map(|k| center - half + 2.0 * half * k as f64 / steps as f64)
-            .map(|y| (score(y, stride), y))
-            .reduce(|| (f64::MIN, center), |a, b| if b.0 > a.0 { b } else { a })
-            .1
-    };
-    let coarse = search(0.0, PI / 4.0, 45, 2);
-    let fine = search(coarse, 2f64.to_radians(), 16, 1);
-    let mut yaw = search(fine, 0.25f64.to_radians(), 10, 1);
+    }
     yaw = (yaw + PI / 4.0).rem_euclid(PI / 2.0) - PI / 4.0;
     if yaw <= -PI / 4.0 {
         yaw += PI / 2.0;
     }
     Some(yaw)
+}
+
+/// Weighted floor-plan points of [`estimate_yaw`], as columns.
+#[derive(Debug, Clone, Default)]
+struct YawPoints {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    w: Vec<f32>,
+}
+
+impl YawPoints {
+    fn push(&mut self, x: f32, y: f32, w: f32) {
+        self.x.push(x);
+        self.y.push(y);
+        self.w.push(w);
+    }
+
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Every `stride`-th point.
+    fn every(&self, stride: usize) -> Self {
+        let pick = |v: &[f32]| v.iter().step_by(stride).copied().collect();
+        Self { x: pick(&self.x), y: pick(&self.y), w: pick(&self.w) }
+    }
+}
+
+/// Buffers of one [`YawScorer::score`] caller.
+struct YawScratch {
+    /// Two copies of the bin weights of both axes (`2 · nbins` each), all
+    /// zero between calls.
+    hist: Vec<f64>,
+    /// Per point and axis: the lower bin (axis 1 offset by `nbins`) and the
+    /// weight given to it and to the bin above.
+    bin: Vec<i32>,
+    low: Vec<f32>,
+    high: Vec<f32>,
+}
+
+impl YawScratch {
+    fn new(nbins: usize, points: usize) -> Self {
+        Self {
+            hist: vec![0.0; 4 * nbins],
+            bin: vec![0; 2 * points],
+            low: vec![0.0; 2 * points],
+            high: vec![0.0; 2 * points],
+        }
+    }
+}
+
+/// The yaw score of [`estimate_yaw`]: points within `reach` of the camera,
+/// soft-binned along both axes of a candidate frame in bins of
+/// `1 / inv_bin` metres.
+struct YawScorer {
+    reach: f32,
+    inv_bin: f32,
+    /// Bins per axis (covering `[−reach, reach]` plus one).
+    nbins: usize,
+}
+
+impl YawScorer {
+    /// Sum of squared bin weights of `points` turned by `−yaw`: a binning
+    /// pass over the points, then a histogram pass that adds the weights.
+    fn score(&self, points: &YawPoints, yaw: f64, scratch: &mut YawScratch) -> f64 {
+        let (s, c) = (-yaw).sin_cos();
+        let (s, c) = (s as f32, c as f32);
+        let n = points.len();
+        let top = (self.nbins - 2) as f32;
+        let (bin, low, high) = (&mut scratch.bin[..2 * n], &mut scratch.low[..2 * n], &mut scratch.high[..2 * n]);
+        let (bins_x, bins_y) = bin.split_at_mut(n);
+        let (low_x, low_y) = low.split_at_mut(n);
+        let (high_x, high_y) = high.split_at_mut(n);
+        let place = |q: f32, w: f32| -> (i32, f32, f32) {
+            // Points lie within `reach`, so `x` is in [0, nbins − 2]; the clamp only guards the histogram's ends.
+            let x = ((q + self.reach) * self.inv_bin).clamp(0.0, top);
+            // Non-negative, so truncation is the floor.
+            let b0 = x as i32;
+            let f = x - b0 as f32;
+            (b0, w * (1.0 - f), w * f)
+        };
+        for i in 0..n {
+            let (px, py, w) = (points.x[i], points.y[i], points.w[i]);
+            let (b, l, h) = place(c * px - s * py, w);
+            (bins_x[i], low_x[i], high_x[i]) = (b, l, h);
+            let (b, l, h) = place(s * px + c * py, w);
+            (bins_y[i], low_y[i], high_y[i]) = (b + self.nbins as i32, l, h);
+        }
+        // Two copies of the histogram, alternating between consecutive entries: neighbouring points mostly fall
+        // in the same bins, and one copy would chain every addition on the one before.
+        let (hist_a, hist_b) = scratch.hist.split_at_mut(2 * self.nbins);
+        let entries = bin.iter().zip(low.iter()).zip(high.iter());
+        for (i, ((&b, &l), &h)) in entries.enumerate() {
+            let hist = if i % 2 == 0 { &mut *hist_a } else { &mut *hist_b };
+            let b = b as usize;
+            hist[b] += l as f64;
+            hist[b + 1] += h as f64;
+        }
+        // Eight running sums, so that the sum of squares vectorises.
+        let mut lanes = [0.0f64; 8];
+        let (chunks_a, chunks_b) = (hist_a.chunks_exact(8), hist_b.chunks_exact(8));
+        let rest: f64 = chunks_a.remainder().iter().zip(chunks_b.remainder()).map(|(a, b)| (a + b) * (a + b)).sum();
+        for (ca, cb) in chunks_a.zip(chunks_b) {
+            for ((lane, &a), &b) in lanes.iter_mut().zip(ca).zip(cb) {
+                *lane += (a + b) * (a + b);
+            }
+        }
+        let total = lanes.iter().sum::<f64>() + rest;
+        // Zero the bins that were touched (fewer than the histogram holds for the subsampled stages).
+        for &b in bin.iter() {
+            let b = b as usize;
+            hist_a[b..b + 2].fill(0.0);
+            hist_b[b..b + 2].fill(0.0);
+        }
+        total
+    }
 }
 
 /// A wall of the yawed frame: the line `coordinate[axis] = offset`.
@@ -180,6 +310,20 @@ pub(crate) struct Wall {
     pub offset: f64,
 }
 
+/// How the two walls at a joint between perpendicular walls connect.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) enum JointKind {
+    /// Decided by [`Model::jump_tol`]: a visible corner when the walls meet
+    /// within it of the joint column, else a hidden step.
+    #[default]
+    Auto,
+    /// The walls meet at a visible corner (convex or concave).
+    Corner,
+    /// A convex corner of the nearer wall hides a recess: a hidden step of
+    /// two walls through the joint ray (when its geometry allows one).
+    Step,
+}
+
 /// A Manhattan room in the yawed frame: walls in column order and, for each
 /// joint between wall `k` and wall `k + 1`, the yawed direction of its column.
 ///
@@ -187,7 +331,8 @@ pub(crate) struct Wall {
 /// `jump_tol` radians of the joint's column. Otherwise the boundary jumps
 /// there (the nearer wall hides a recess): parallel neighbours are joined by
 /// one hidden wall through the joint ray, perpendicular ones by a hidden step
-/// of two walls through the points where the joint ray meets them.
+/// of two walls through the points where the joint ray meets them. `kinds`
+/// can fix that choice per perpendicular joint.
 #[derive(Debug, Clone)]
 pub(crate) struct Model {
     /// The walls.
@@ -197,6 +342,77 @@ pub(crate) struct Model {
     /// Angle between a meeting corner and its joint column beyond which the
     /// joint is a jump (radians).
     pub jump_tol: f64,
+    /// Per joint, how perpendicular walls connect there; empty means
+    /// [`JointKind::Auto`] everywhere.
+    pub kinds: Vec<JointKind>,
+}
+
+impl Model {
+    /// A model whose joints are all decided by `jump_tol`.
+    pub fn new(walls: Vec<Wall>, joints: Vec<[f64; 2]>, jump_tol: f64) -> Self {
+        Self { walls, joints, jump_tol, kinds: Vec::new() }
+    }
+
+    /// Whether `other` has the same walls (axes) and joints as `self`,
+    /// whatever the wall offsets.
+    pub fn same_structure(&self, other: &Self) -> bool {
+        self.walls.len() == other.walls.len()
+            && self.walls.iter().zip(&other.walls).all(|(a, b)| a.axis == b.axis)
+            && self.joints == other.joints
+            && self.kinds == other.kinds
+            && self.jump_tol == other.jump_tol
+    }
+
+    fn kind(&self, joint: usize) -> JointKind {
+        self.kinds.get(joint).copied().unwrap_or_default()
+    }
+
+    /// For joint `j` between perpendicular walls: the meeting corner, its
+    /// angle from the joint column, and the distances along the joint ray to
+    /// the two walls when a hidden step through it is possible.
+    fn perpendicular_joint(&self, j: usize) -> ([f64; 2], f64, Option<(f64, f64)>) {
+        let k = self.walls.len();
+        let (a, b) = (self.walls[j], self.walls[(j + 1) % k]);
+        let mut c = [0.0; 2];
+        c[a.axis] = a.offset;
+        c[b.axis] = b.offset;
+        let dir = self.joints[j];
+        let ang = (c[0] * dir[1] - c[1] * dir[0]).atan2(c[0] * dir[0] + c[1] * dir[1]).abs();
+        let step_ok = dir[a.axis].abs() > 1e-6 && dir[b.axis].abs() > 1e-6;
+        let (ta, tb) = if step_ok { (a.offset / dir[a.axis], b.offset / dir[b.axis]) } else { (0.0, 0.0) };
+        (c, ang, (ta > 0.0 && tb > 0.0).then_some((ta, tb)))
+    }
+
+    /// The perpendicular joints where both a visible corner and a hidden step
+    /// are geometrically possible and the automatic choice is unsure: the
+    /// meeting corner lies between `1 / ratio` and `ratio` times `jump_tol`
+    /// from the joint column.
+    pub fn ambiguous_joints(&self, ratio: f64) -> Vec<usize> {
+        let k = self.walls.len();
+        (0..k)
+            .filter(|&j| self.walls[j].axis != self.walls[(j + 1) % k].axis)
+            .filter(|&j| {
+                let (_, ang, step) = self.perpendicular_joint(j);
+                step.is_some() && ang > self.jump_tol / ratio && ang < self.jump_tol * ratio
+            })
+            .collect()
+    }
+
+    /// Whether perpendicular joint `j`, whose meeting corner lies `ang`
+    /// radians from its column, is to be a hidden step.
+    fn wants_step(&self, j: usize, ang: f64) -> bool {
+        match self.kind(j) {
+            JointKind::Auto => ang > self.jump_tol,
+            kind => kind == JointKind::Step,
+        }
+    }
+
+    /// The kind perpendicular joint `j` resolves to in [`assemble`] now
+    /// (`Corner` or `Step`).
+    pub fn resolved_kind(&self, j: usize) -> JointKind {
+        let (_, ang, step) = self.perpendicular_joint(j);
+        if self.wants_step(j, ang) && step.is_some() { JointKind::Step } else { JointKind::Corner }
+    }
 }
 
 /// Weighted sums of one wall's observations, per axis.
@@ -240,7 +456,8 @@ pub(crate) struct Yawed {
 impl Yawed {
     /// Rotates the points of `pts` into the frame of `yaw`.
     pub fn new(pts: &ColumnPoints, yaw: f64) -> Self {
-        let dir: Vec<[f64; 2]> = pts.lon.iter().map(|&l| rotate(dir_from_lon(l), -yaw)).collect();
+        let (s, c) = (-yaw).sin_cos();
+        let dir: Vec<[f64; 2]> = pts.dir.iter().map(|d| [c * d[0] - s * d[1], s * d[0] + c * d[1]]).collect();
         let q = dir.iter().zip(&pts.d).map(|(u, &d)| [u[0] * d, u[1] * d]).collect();
         Self { dir, q, yaw }
     }
@@ -262,7 +479,8 @@ impl Yawed {
         mask.resize(self.len(), false);
         for &c in lons {
             for_columns_between(self.len(), self.yaw, c - skip, c + skip, |i| {
-                let lon = self.dir[i][0].atan2(self.dir[i][1]);
+                // The yawed longitude of column `i` (the angle of `dir[i]`).
+                let lon = parse3d_core::equirect::lon_from_px(i as f64, self.len()) + self.yaw;
                 if ((lon - c + PI).rem_euclid(TAU) - PI).abs() < skip {
                     mask[i] = true;
                 }
@@ -313,7 +531,7 @@ pub(crate) fn fit_segments(
         walls.push(Wall { axis, offset: s.fit(axis).0 });
     }
     let joints = (0..k).map(|j| yw.dir[cols[(j + 1) % k]]).collect();
-    Some(Model { walls, joints, jump_tol })
+    Some(Model::new(walls, joints, jump_tol))
 }
 
 /// Merges neighbouring parallel walls whose offsets differ by less than
@@ -336,6 +554,10 @@ pub(crate) fn merge_parallel(model: &mut Model, rel_tol: f64) {
         // The joint between j and next disappears; j now ends at next's joint.
         model.joints[j] = model.joints[next];
         model.joints.remove(next);
+        if !model.kinds.is_empty() {
+            model.kinds[j] = model.kinds[next];
+            model.kinds.remove(next);
+        }
     }
 }
 
@@ -354,13 +576,9 @@ pub(crate) fn assemble(model: &Model) -> Option<Assembled> {
         let b = model.walls[(j + 1) % k];
         let next = Some((j + 1) % k);
         if a.axis != b.axis {
-            let mut c = [0.0; 2];
-            c[a.axis] = a.offset;
-            c[b.axis] = b.offset;
+            let (c, ang, step) = model.perpendicular_joint(j);
             let dir = model.joints[j];
-            let ang = (c[0] * dir[1] - c[1] * dir[0]).atan2(c[0] * dir[0] + c[1] * dir[1]).abs();
-            let (ta, tb) = (a.offset / dir[a.axis], b.offset / dir[b.axis]);
-            if ang > model.jump_tol && dir[a.axis].abs() > 1e-6 && dir[b.axis].abs() > 1e-6 && ta > 0.0 && tb > 0.0 {
+            if let (true, Some((ta, tb))) = (model.wants_step(j, ang), step) {
                 // Hidden step: P on wall a and Q on wall b, both on the joint ray.
                 let p = [ta * dir[0], ta * dir[1]];
                 let q = [tb * dir[0], tb * dir[1]];
@@ -513,13 +731,13 @@ pub(crate) fn rectangle_init(pts: &ColumnPoints, yw: &Yawed) -> Option<Model> {
         Wall { axis: 0, offset: med[3] },
     ];
     let joints = vec![[1.0, 1.0], [1.0, -1.0], [-1.0, -1.0], [-1.0, 1.0]];
-    Some(Model { walls, joints, jump_tol: f64::INFINITY })
+    Some(Model::new(walls, joints, f64::INFINITY))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fit::geometry::ray_hit;
+    use crate::fit::geometry::{ray_hit, rotate};
 
     fn room_points(poly: &[[f64; 2]], yaw: f64, w: usize) -> ColumnPoints {
         let h = 1.6;
@@ -580,11 +798,49 @@ mod tests {
             ],
             joints: vec![[1.0, 2.0], [1.0, -1.0], [-1.0, -1.0], [-0.6, 0.8], [-2.0, 2.0]],
             jump_tol: 0.05,
+            kinds: Vec::new(),
         };
         let (poly, edges) = assemble(&model).unwrap();
         assert_eq!(poly.len(), 6);
         assert_eq!(edges.iter().filter(|e| e.is_none()).count(), 1);
         assert!(is_valid(&model, 1e-3));
+    }
+
+    #[test]
+    fn joint_kinds_force_a_corner_or_a_step() {
+        // The walls u = 1.2 and v = -0.6 would meet at (1.2, -0.6), 0.13 rad from the joint column: a visible
+        // corner under a loose tolerance, a hidden step under a tight one, and unsure under one in between.
+        let joint = rotate([1.2, -0.6], 0.13);
+        let model = |jump_tol: f64, kinds: Vec<JointKind>| Model {
+            walls: vec![
+                Wall { axis: 0, offset: 1.2 },
+                Wall { axis: 1, offset: -0.6 },
+                Wall { axis: 0, offset: -5.5 },
+                Wall { axis: 1, offset: 4.0 },
+            ],
+            joints: vec![joint, [-0.93, -0.365], [-5.5, 4.0], [1.2, 4.0]],
+            jump_tol,
+            kinds,
+        };
+        let corners = |m: &Model| assemble(m).unwrap().0.len();
+        let loose = model(0.5, Vec::new());
+        assert_eq!(loose.resolved_kind(0), JointKind::Corner);
+        assert!(!loose.ambiguous_joints(2.0).contains(&0));
+        let unsure = model(0.1, Vec::new());
+        assert_eq!(unsure.resolved_kind(0), JointKind::Step);
+        assert!(unsure.ambiguous_joints(2.0).contains(&0));
+        let base = corners(&unsure);
+        let mut kinds = vec![JointKind::Auto; 4];
+        kinds[0] = JointKind::Corner;
+        let forced = model(0.1, kinds.clone());
+        assert_eq!(forced.resolved_kind(0), JointKind::Corner);
+        assert_eq!(corners(&forced), base - 2);
+        assert!(!forced.same_structure(&unsure));
+        kinds[0] = JointKind::Step;
+        assert_eq!(corners(&model(0.5, kinds)), corners(&loose) + 2);
+        let mut moved = unsure.clone();
+        moved.walls[2].offset = -6.0;
+        assert!(moved.same_structure(&unsure));
     }
 
     #[test]
@@ -601,6 +857,7 @@ mod tests {
             ],
             joints: vec![[1.2, -0.6], joint, [-5.5, 4.0], [1.2, 4.0]],
             jump_tol: 0.05,
+            kinds: Vec::new(),
         };
         let (poly, edges) = assemble(&model).unwrap();
         assert_eq!(poly.len(), 6);

@@ -13,7 +13,11 @@
 //!    neighbours are parallel) by weighted least squares in f64, refines by
 //!    re-assigning columns to the walls their rays hit, and rejects any
 //!    self-intersecting room (repairing by merging walls, or falling back to a
-//!    cuboid);
+//!    cuboid). Joints between perpendicular walls whose corner-or-occlusion
+//!    decision is unsure are enumerated: each is tried as a visible (convex or
+//!    concave) corner and as a convex corner hiding a recess, and the variant
+//!    with the lowest selection cost is kept. Corner counts whose first fits
+//!    coincide once spurious corners are merged are refined only once;
 //! 5. sets the ceiling height from the ceiling boundary.
 //!
 //! ```
@@ -31,18 +35,30 @@
 use std::f64::consts::PI;
 
 use parse3d_core::CoreError;
+use rayon::prelude::*;
 
 use super::geometry::rotate;
 use super::manhattan::{
-    ColumnPoints, Model, Yawed, assemble, boundary_chi2, estimate_yaw, fit_segments, is_valid, merge_parallel,
-    rectangle_init, refine,
+    ColumnPoints, JointKind, Model, Yawed, assemble, boundary_chi2, estimate_yaw, fit_segments, is_valid,
+    merge_parallel, rectangle_init, refine,
 };
 use super::params::{Fit1dParams, FitMode};
-use super::peaks::{Peak, find_peaks};
+use super::peaks::find_peaks;
 use crate::{Layout, LayoutError};
 
 /// Most column re-assignment passes of a rectangle started from the boundary alone (they stop once converged).
 const RECTANGLE_REFINE_PASSES: usize = 60;
+
+/// A perpendicular joint is unsure, and both its variants are tried, when its meeting corner lies within this
+/// factor of the jump tolerance (either way) from its column.
+const JOINT_AMBIGUITY: f64 = 2.0;
+
+/// At most this many unsure joints of one model are enumerated (2^n variants); with more, the automatic choice
+/// stands.
+const MAX_ENUMERATED_JOINTS: usize = 4;
+
+/// A refined model of the wall-count selection: its cost, the model, its corner columns, χ² and column count.
+type Candidate = (f64, Model, Vec<usize>, f64, usize);
 
 /// A fitted room with what the fitter decided on the way.
 #[derive(Debug, Clone, PartialEq)]
@@ -193,29 +209,88 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
     // Model selection over the number of corners.
     let sel = &params.selection;
     let floor2 = sel.boundary_noise_floor_rad.powi(2);
-    let mut best: Option<(f64, Model, Vec<usize>, f64, usize)> = None;
-    for k in 3..=peaks.len() {
-        let chosen: &[Peak] = &peaks[..k];
-        let mut cols: Vec<usize> = chosen.iter().map(|p| p.column).collect();
-        cols.sort_unstable();
-        let Some(mut model) = fit_segments(&pts, &yw, &cols, margin, None, jump_tol) else { continue };
-        merge_parallel(&mut model, 0.03);
-        if !is_valid(&model, min_edge) {
-            continue;
-        }
-        refine(&pts, &yw, &mut model, params.refine_iterations, skip, min_edge);
-        let Some((poly, _)) = assemble(&model) else { continue };
+    // evidence[k]: the corner-evidence cost of the k most prominent peaks.
+    let evidence: Vec<f64> = std::iter::once(0.0)
+        .chain(peaks.iter().scan(0.0, |acc, p| {
+            *acc += -(p.prominence.max(1e-3) as f64).ln();
+            Some(*acc)
+        }))
+        .collect();
+    // The selection cost of a model built on the k most prominent peaks, with its χ² and column count.
+    let cost_of = |model: &Model, k: usize| -> Option<(f64, f64, usize)> {
+        let (poly, _) = assemble(model)?;
         let (chi2, n) = boundary_chi2(&pts, &yw, &poly, cap2);
         if !chi2.is_finite() || n == 0 {
-            continue;
+            return None;
         }
         let nf = n as f64;
-        let evidence: f64 = chosen.iter().map(|p| -(p.prominence.max(1e-3) as f64).ln()).sum();
         let cost = nf * (chi2 / nf).max(floor2).ln()
             + sel.complexity_per_corner * nf.ln() * (poly.len() + k - model.walls.len()) as f64
-            + sel.corner_weight * evidence;
-        if best.as_ref().is_none_or(|b| cost < b.0) {
-            best = Some((cost, model, cols, chi2, n));
+            + sel.corner_weight * evidence[k];
+        Some((cost, chi2, n))
+    };
+    // The first wall fit of every corner count. Two counts whose fits have the same walls and joints once
+    // spurious corners are merged would refine to the same room, which costs more at the larger count (more
+    // corner evidence and complexity), so only the smallest such count goes on.
+    let first_fits: Vec<Option<(usize, Vec<usize>, Model)>> = (3..peaks.len().max(2) + 1)
+        .into_par_iter()
+        .map(|k| {
+            let mut cols: Vec<usize> = peaks[..k].iter().map(|p| p.column).collect();
+            cols.sort_unstable();
+            let mut model = fit_segments(&pts, &yw, &cols, margin, None, jump_tol)?;
+            merge_parallel(&mut model, 0.03);
+            is_valid(&model, min_edge).then_some((k, cols, model))
+        })
+        .collect();
+    let unique: Vec<&(usize, Vec<usize>, Model)> = first_fits
+        .iter()
+        .enumerate()
+        .filter_map(|(i, f)| {
+            let f = f.as_ref()?;
+            let seen = first_fits[..i].iter().flatten().any(|g| g.2.same_structure(&f.2));
+            (!seen).then_some(f)
+        })
+        .collect();
+    // Every remaining count is refined independently (in parallel); the first lowest cost wins, as in a
+    // sequential scan.
+    let candidates: Vec<Option<Candidate>> = unique
+        .into_par_iter()
+        .map(|(k, cols, model)| {
+            let (k, cols, mut model) = (*k, cols.clone(), model.clone());
+            refine(&pts, &yw, &mut model, params.refine_iterations, skip, min_edge);
+            let (cost, chi2, n) = cost_of(&model, k)?;
+            let mut best = (cost, model, chi2, n);
+            // The variants of the unsure joints: each a visible (convex or concave) corner or a convex corner
+            // hiding a recess.
+            let unsure = best.1.ambiguous_joints(JOINT_AMBIGUITY);
+            if unsure.len() <= MAX_ENUMERATED_JOINTS {
+                let base = best.1.clone();
+                for mask in 1..1usize << unsure.len() {
+                    let mut variant = base.clone();
+                    variant.kinds = (0..base.walls.len()).map(|_| JointKind::Auto).collect();
+                    for (bit, &j) in unsure.iter().enumerate() {
+                        let kind = base.resolved_kind(j);
+                        let flipped = if kind == JointKind::Step { JointKind::Corner } else { JointKind::Step };
+                        variant.kinds[j] = if mask >> bit & 1 == 1 { flipped } else { kind };
+                    }
+                    refine(&pts, &yw, &mut variant, params.refine_iterations, skip, min_edge);
+                    if !is_valid(&variant, min_edge) {
+                        continue;
+                    }
+                    if let Some((c, x, nn)) = cost_of(&variant, k)
+                        && c < best.0
+                    {
+                        best = (c, variant, x, nn);
+                    }
+                }
+            }
+            Some((best.0, best.1, cols, best.2, best.3))
+        })
+        .collect();
+    let mut best: Option<Candidate> = None;
+    for cand in candidates.into_iter().flatten() {
+        if best.as_ref().is_none_or(|b| cand.0 < b.0) {
+            best = Some(cand);
         }
     }
     match best {
@@ -241,14 +316,13 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
 /// Median over the columns of the ceiling height implied by the fitted
 /// polygon's distance and the ceiling boundary angle.
 fn ceiling_height(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]]) -> Option<f64> {
-    let mut zs: Vec<f64> = (0..pts.len())
-        .filter_map(|i| {
-            let vc = pts.v_ceil[i];
-            if !(vc < 0.0 && vc > -0.5 * PI + 1e-3) {
-                return None;
-            }
-            super::geometry::ray_hit(poly, yw.dir[i]).map(|(t, _)| t * (-vc).tan())
-        })
+    let mut hits = Vec::new();
+    yw.hits(poly, &mut hits);
+    let mut zs: Vec<f64> = hits
+        .iter()
+        .zip(&pts.v_ceil)
+        .filter(|&(_, &vc)| vc < 0.0 && vc > -0.5 * PI + 1e-3)
+        .filter_map(|(hit, &vc)| hit.map(|(t, _)| t * (-vc).tan()))
         .collect();
     if zs.is_empty() {
         return None;

@@ -48,7 +48,7 @@ pub fn find_peaks(signal: &[f32], min_distance: usize, min_prominence: f32) -> V
     }
     let val = |i: usize| if signal[i].is_finite() { signal[i] } else { f32::MIN };
     let mut order: Vec<usize> = (0..w).collect();
-    order.sort_by(|&a, &b| val(b).total_cmp(&val(a)).then(a.cmp(&b)));
+    order.sort_unstable_by(|&a, &b| val(b).total_cmp(&val(a)).then(a.cmp(&b)));
     let mut taken = vec![false; w];
     let mut keep = Vec::new();
     let r = min_distance.min(w / 2);
@@ -77,10 +77,17 @@ fn prominence(signal: &[f32], c: usize, global_min: f32) -> f32 {
     let w = signal.len();
     let val = |i: usize| if signal[i].is_finite() { signal[i] } else { f32::MIN };
     let top = val(c);
-    let walk = |step: isize| -> Option<f32> {
+    let walk = |forward: bool| -> Option<f32> {
         let mut lowest = top;
-        for k in 1..w {
-            let i = (c as isize + step * k as isize).rem_euclid(w as isize) as usize;
+        let mut i = c;
+        for _ in 1..w {
+            i = if forward {
+                if i + 1 == w { 0 } else { i + 1 }
+            } else if i == 0 {
+                w - 1
+            } else {
+                i - 1
+            };
             let v = val(i);
             if v > top {
                 return Some(lowest);
@@ -89,7 +96,7 @@ fn prominence(signal: &[f32], c: usize, global_min: f32) -> f32 {
         }
         None
     };
-    match (walk(-1), walk(1)) {
+    match (walk(false), walk(true)) {
         (Some(l), Some(r)) => top - l.max(r),
         _ => top - global_min,
     }

@@ -186,6 +186,21 @@ fn unwritable_output_folder_fails_before_running() {
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
 }
 
+/// Runs a program that was just copied into place. While the copy's write handle is open, a process that another
+/// test thread forks at that moment inherits it, and running the copy fails with "text file busy" until that child
+/// execs; so a busy copy is retried for up to a few seconds.
+fn output_of_fresh_copy(cmd: &mut Command) -> std::process::Output {
+    for _ in 0..200 {
+        match cmd.output() {
+            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy => {
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            }
+            other => return other.unwrap(),
+        }
+    }
+    panic!("the copied program stayed busy for 4 s")
+}
+
 #[test]
 fn missing_runtime_and_missing_model_say_what_to_do() {
     let dir = tempfile::tempdir().unwrap();
@@ -204,15 +219,14 @@ fn missing_runtime_and_missing_model_say_what_to_do() {
     write_pano(&pano, 64, 32);
     let exe = dir.path().join("parse3d");
     std::fs::copy(env!("CARGO_BIN_EXE_parse3d"), &exe).unwrap();
-    let o = Command::new(&exe)
-        .current_dir(dir.path())
+    let mut cmd = Command::new(&exe);
+    cmd.current_dir(dir.path())
         .env("PARSE3D_MODELS", dir.path())
         .arg("layout")
         .arg(&pano)
         .arg("-o")
-        .arg(dir.path().join("o"))
-        .output()
-        .unwrap();
+        .arg(dir.path().join("o"));
+    let o = output_of_fresh_copy(&mut cmd);
     let err = stderr(&o);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.contains("was not found") && err.contains("PARSE3D_MODELS") && err.contains("--model"), "{err}");

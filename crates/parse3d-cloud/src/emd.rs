@@ -8,16 +8,16 @@
 //!   re-assign every row whose column is not exactly its cheapest under those
 //!   duals, which makes the matching optimal. Its value is the optimum of
 //!   `scipy.optimize.linear_sum_assignment` on `cdist(a, b)`, divided by `n`.
-//! - [`emd_approx`] runs a forward auction with ε-scaling on an `f32` cost
-//!   matrix and stops as soon as the duality gap certifies the stated bound:
-//!   the returned value `v` is the mean distance (in `f64`) of a one-to-one
-//!   matching, so `EMD ≤ v`, and a lower bound `lower ≤ EMD` comes with it
-//!   from the auction's prices (the dual objective, tightened by one column
-//!   step, with the `f32` rounding accounted for). It stops once `v ≤ (1 + rel_tol) · lower`, hence
-//!   `v ≤ (1 + rel_tol) · EMD`.
+//! - [`emd_approx`] runs a forward auction with ε-scaling without a cost matrix (see `approx`): the points of
+//!   b sit in small spatial blocks with bounding boxes, every point of a bids from a short list of candidates that
+//!   a rescan of the blocks certifies (a price-aware lower bound covers every column off the list), and the run
+//!   stops as soon as the duality gap certifies the stated bound: the returned value `v` is the mean distance (in
+//!   `f64`) of a one-to-one matching, so `EMD ≤ v`, and a lower bound `lower ≤ EMD` comes with it from the
+//!   auction's prices (the dual objective, with the `f32` rounding accounted for). It stops once
+//!   `v ≤ (1 + rel_tol) · lower`, hence `v ≤ (1 + rel_tol) · EMD`.
 //!
-//! Both scan rows of the cost matrix with the widest vector instructions the
-//! CPU has (AVX-512 or AVX2 where detected at run time).
+//! Both run their scans with the widest vector instructions the CPU has (AVX-512
+//! or AVX2 where detected at run time).
 //!
 //! ```
 //! use parse3d_cloud::emd::{emd_approx, emd_exact};
@@ -137,6 +137,8 @@ macro_rules! multiversion {
     };
 }
 
+mod approx;
+
 /// The dense `n x n` Euclidean cost matrix, row-major, in `f64`, with its `f32` copy (times `scale32`) for the
 /// auction's scans.
 fn cost_matrices(a: &[[f32; 3]], b: &[[f32; 3]], scale32: f64) -> (Vec<f64>, Vec<f32>) {
@@ -154,55 +156,6 @@ fn cost_matrices(a: &[[f32; 3]], b: &[[f32; 3]], scale32: f64) -> (Vec<f64>, Vec
         }
     });
     (c, c32)
-}
-
-/// Rows of `a` per parallel task in the `f32` cost matrix and the dual bound.
-const ROWS_PER_TASK: usize = 16;
-
-/// Rows `a` of the `f32` cost matrix (the `f64` distance times `scale`, rounded to nearest `f32`) and their
-/// largest entry.
-#[inline(always)]
-fn cost_rows_kernel(a: &[[f32; 3]], b: &[[f32; 3]], scale: f64, out: &mut [f32]) -> f32 {
-    let mut max = [0f32; LANES];
-    for (row, p) in out.chunks_exact_mut(b.len()).zip(a) {
-        let (px, py, pz) = (p[0] as f64, p[1] as f64, p[2] as f64);
-        for (c, q) in row.iter_mut().zip(b) {
-            let dx = px - q[0] as f64;
-            let dy = py - q[1] as f64;
-            let dz = pz - q[2] as f64;
-            *c = ((dx * dx + dy * dy + dz * dz).sqrt() * scale) as f32;
-        }
-        // The row's largest entry in a second, lane-wise pass (folding it into the loop above keeps that loop from
-        // vectorising).
-        let chunks = row.chunks_exact(LANES);
-        for &c in chunks.remainder() {
-            max[0] = if c > max[0] { c } else { max[0] };
-        }
-        for chunk in chunks {
-            for (m, &c) in max.iter_mut().zip(chunk) {
-                *m = if c > *m { c } else { *m };
-            }
-        }
-    }
-    max.iter().copied().fold(0.0, f32::max)
-}
-
-multiversion! {
-    /// [`cost_rows_kernel`] for the detected vector instructions.
-    fn cost_rows(a: &[[f32; 3]], b: &[[f32; 3]], scale: f64, out: &mut [f32]) -> f32 = cost_rows_kernel;
-}
-
-/// The dense `n x n` cost matrix times `scale`, in `f32` only (for [`emd_approx`]), row-major, and its largest
-/// entry.
-fn cost_matrix_f32(simd: Simd, a: &[[f32; 3]], b: &[[f32; 3]], scale: f64) -> (Vec<f32>, f32) {
-    let n = b.len();
-    let mut c = vec![0f32; a.len() * n];
-    let max = c
-        .par_chunks_mut(ROWS_PER_TASK * n)
-        .zip(a.par_chunks(ROWS_PER_TASK))
-        .map(|(out, a)| cost_rows(simd, a, b, scale, out))
-        .reduce(|| 0.0, f32::max);
-    (c, max)
 }
 
 /// A power of two `s` with `s · D ≤ 1` for the diagonal `D` of the box around both clouds (so `s · c_ij ≤ 1`
@@ -481,17 +434,35 @@ fn auction_phase_kernel(
     free.extend((0..n).rev());
     while let Some(i) = free.pop() {
         let (j1, w1, w2) = best_two(&cost[i * n..(i + 1) * n], prices);
-        let gap = if w2 < f32::INFINITY { w2 - w1 } else { 0.0 };
-        // The raise must change the f32 price even where `eps` is below its resolution, or ties would cycle.
-        let raised = prices[j1] + (gap + eps);
-        prices[j1] = if raised > prices[j1] { raised } else { prices[j1].next_up() };
-        let prev = y[j1];
-        y[j1] = i;
-        x[i] = j1;
-        if prev != NONE {
-            x[prev] = NONE;
-            free.push(prev);
-        }
+        award(i, j1, w1, w2, eps, prices, x, y, free);
+    }
+}
+
+/// The auction's award of column `j1` to row `i`, whose best and second-best values are `w1` and `w2`: the
+/// column's price rises by the margin plus `eps` (by at least one f32 step, or ties would cycle), and the row that
+/// held it goes back on `free`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn award(
+    i: usize,
+    j1: usize,
+    w1: f32,
+    w2: f32,
+    eps: f32,
+    prices: &mut [f32],
+    x: &mut [usize],
+    y: &mut [usize],
+    free: &mut Vec<usize>,
+) {
+    let gap = if w2 < f32::INFINITY { w2 - w1 } else { 0.0 };
+    let raised = prices[j1] + (gap + eps);
+    prices[j1] = if raised > prices[j1] { raised } else { prices[j1].next_up() };
+    let prev = y[j1];
+    y[j1] = i;
+    x[i] = j1;
+    if prev != NONE {
+        x[prev] = NONE;
+        free.push(prev);
     }
 }
 
@@ -501,168 +472,22 @@ multiversion! {
                      free: &mut Vec<usize>, eps: f32) = auction_phase_kernel;
 }
 
-/// `out[i] = min_j (c_ij + p_j)` in `f32` for the rows of `cost`.
-#[inline(always)]
-fn row_minima_kernel(n: usize, cost: &[f32], prices: &[f32], out: &mut [f32]) {
-    for (r, o) in cost.chunks_exact(n).zip(out) {
-        let mut m = [f32::INFINITY; LANES];
-        let (rc, pc) = (r.chunks_exact(LANES), prices.chunks_exact(LANES));
-        let (rt, pt) = (rc.remainder(), pc.remainder());
-        for (ra, pa) in rc.zip(pc) {
-            for l in 0..LANES {
-                let w = ra[l] + pa[l];
-                m[l] = if w < m[l] { w } else { m[l] };
-            }
-        }
-        let tail = rt.iter().zip(pt).map(|(&c, &q)| c + q).fold(f32::INFINITY, f32::min);
-        *o = m.iter().copied().fold(tail, f32::min);
-    }
-}
-
-multiversion! {
-    /// [`row_minima_kernel`] for the detected vector instructions.
-    fn row_minima(n: usize, cost: &[f32], prices: &[f32], out: &mut [f32]) = row_minima_kernel;
-}
-
-/// A lower bound on the optimal total cost from any prices `p ≥ 0`: the dual objective
-/// `Σ_i min_j (c_ij + p_j) − Σ_j p_j`, scanned in `f32` and made rigorous for the true (`f64`) distances.
-///
-/// With `u = 2⁻²⁴` (half an `f32` ulp), the rounded cost satisfies `c ≥ c₃₂ (1 − u)` and the rounded sum
-/// `fl(c₃₂ + p) ≤ (c₃₂ + p)(1 + u)`, so `c + p ≥ fl(c₃₂ + p)(1 − 2u)` for non-negative terms; the factor
-/// `1 − 2⁻²¹` covers that and the `f64` sums ([`SUBNORMAL_ROUNDING`] the entries too small for relative bounds).
-fn dual_bound(simd: Simd, n: usize, cost: &[f32], prices: &[f32], minima: &mut [f32]) -> f64 {
-    minima
-        .par_chunks_mut(ROWS_PER_TASK)
-        .zip(cost.par_chunks(ROWS_PER_TASK * n))
-        .for_each(|(out, rows)| row_minima(simd, n, rows, prices, out));
-    let rows: f64 = minima.iter().map(|&m| m as f64).sum();
-    let paid: f64 = prices.iter().map(|&p| p as f64).sum();
-    rows * (1.0 - DUAL_ROUNDING) - paid - n as f64 * SUBNORMAL_ROUNDING
-}
-
-/// Column minima `v_j = min_i (c_ij⁻ − u_i)` over the rows of `cost`, folded into `v`, with the certified lower
-/// bounds `c_ij⁻ = c₃₂ (1 − 2⁻²³) ≤ c_ij` of the costs.
-#[inline(always)]
-fn column_minima_kernel(n: usize, cost: &[f32], u: &[f64], v: &mut [f64]) {
-    for (r, &ui) in cost.chunks_exact(n).zip(u) {
-        for (vj, &c) in v.iter_mut().zip(r) {
-            let t = c as f64 * COST_LOWER - ui;
-            *vj = if t < *vj { t } else { *vj };
-        }
-    }
-}
-
-multiversion! {
-    /// [`column_minima_kernel`] for the detected vector instructions.
-    fn column_minima(n: usize, cost: &[f32], u: &[f64], v: &mut [f64]) = column_minima_kernel;
-}
-
-/// `c₃₂ · this ≤ c` for every `f32` cost `c₃₂` rounded from the `f64` cost `c` (with room for `f64` rounding).
-const COST_LOWER: f64 = 1.0 - 1.0 / (1u64 << 23) as f64;
-
-/// The dual bound of [`dual_bound`] tightened by one column step: with the row duals `u_i` it certified (the
-/// row minima left in `minima`), the best column duals for those rows are `v_j = min_i (c_ij − u_i) ≥ −p_j`,
-/// and `Σ u_i + Σ v_j` is again a lower bound (every `u_i + v_j ≤ c_ij` by construction, whatever the `u_i`).
-/// Costs one more pass over the matrix.
-fn column_bound(simd: Simd, n: usize, cost: &[f32], minima: &[f32]) -> f64 {
-    let u: Vec<f64> = minima.iter().map(|&m| m as f64 * (1.0 - DUAL_ROUNDING) - SUBNORMAL_ROUNDING).collect();
-    let rows_per_task = n.div_ceil(2 * rayon::current_num_threads()).max(1);
-    let v = cost
-        .par_chunks(rows_per_task * n)
-        .zip(u.par_chunks(rows_per_task))
-        .fold(
-            || vec![f64::INFINITY; n],
-            |mut v, (rows, u)| {
-                column_minima(simd, n, rows, u, &mut v);
-                v
-            },
-        )
-        .reduce(
-            || vec![f64::INFINITY; n],
-            |mut a, b| {
-                a.iter_mut().zip(b).for_each(|(x, y)| *x = x.min(y));
-                a
-            },
-        );
-    // Each f64 subtraction above rounds by at most 2⁻⁵³ of its (order-one, the costs being scaled to at most
-    // 1) result, allowed for by 2⁻⁴⁸ per column; the two sums of n terms by at most n 2⁻⁵² of their absolute sums.
-    let sum = |x: &[f64]| x.iter().sum::<f64>();
-    let abs = u.iter().chain(&v).map(|x| x.abs()).sum::<f64>();
-    sum(&u) + sum(&v) - n as f64 * (abs * f64::EPSILON + 1.0 / (1u64 << 48) as f64)
-}
-
-/// The absolute rounding allowance per row of [`dual_bound`] for entries in the `f32` subnormal range (where the
-/// relative bounds fail): at most an `f32` subnormal ulp, `2⁻¹⁴⁹`, per rounding.
-const SUBNORMAL_ROUNDING: f64 = 1e-40;
-
-/// The smallest ε of [`emd_approx`], relative to the largest cost.
-const EPS_FLOOR: f32 = 1.0 / (1u32 << 20) as f32;
-
-/// The relative `f32` rounding allowance of [`dual_bound`].
-const DUAL_ROUNDING: f64 = 1.0 / (1u64 << 21) as f64;
-
-/// [`emd_approx`] computes the (O(n²)) dual bound only after phases whose a-priori gap `n ε` is at most this
-/// many times the tolerance: the measured gap is about half of `n ε`, so earlier checks would fail.
-const CHECK_RATIO: f64 = 4.0;
-
-/// [`emd_approx`] tightens a failing dual bound by a column step ([`column_bound`], which about halves the gap)
-/// when the gap is at most this many times the tolerance.
-const COLUMN_STEP_RATIO: f64 = 3.0;
-
-/// [`emd_approx`] aims its final phase at `n ε = this · rel_tol · primal`: the measured gap is about half of
-/// `n ε` and the column step halves it again.
-const TARGET_RATIO: f64 = 1.5;
-
 /// An approximate EMD certified within `rel_tol` (finite, > 0) of the exact
 /// value: see the module docs. Clouds of equal size, at most [`MAX_POINTS`].
 ///
 /// The returned `mean_distance` is never below the EMD and is at most `(1 + rel_tol) · lower_bound ≤
-/// (1 + rel_tol) · EMD`, unless `rel_tol` is below what the `f32` auction resolves (its finest ε is
-/// `2⁻²⁰` of the largest distance, a relative gap around `1e-5` for typical clouds, more where the EMD is tiny
-/// next to the largest distance): then it stops at that ε and returns the bracket it reached, which still holds
-/// the EMD.
+/// (1 + rel_tol) · EMD`, unless `rel_tol` is below what the `f32` auction resolves (its finest ε is about
+/// `2⁻²⁰` of the diagonal of the box around both clouds, a relative gap around `1e-5` for typical clouds, more
+/// where the EMD is tiny next to that diagonal): then it stops at that ε and returns the bracket it reached, which
+/// still holds the EMD.
 pub fn emd_approx(a: &[[f32; 3]], b: &[[f32; 3]], rel_tol: f64) -> Result<EmdApprox, CloudError> {
     check_positive("EMD relative tolerance", rel_tol)?;
     let n = check_pair(a, b)?;
-    let simd = Simd::detect();
     let Some(scale) = unit_scale(a, b) else {
         let assignment = (0..n as u32).collect();
         return Ok(EmdApprox { mean_distance: 0.0, lower_bound: 0.0, assignment });
     };
-    let (cost, max_cost) = cost_matrix_f32(simd, a, b, scale);
-    let mut prices = vec![0f32; n];
-    let (mut x, mut y) = (vec![NONE; n], vec![NONE; n]);
-    let mut free = Vec::with_capacity(n);
-    let mut minima = vec![0f32; n];
-    let mut eps = max_cost / 8.0;
-    // Below this ε (a few f32 ulps of a price near the largest cost) the f32 prices stop resolving the bids;
-    // the bound is then as tight as this auction gets.
-    let eps_floor = max_cost * EPS_FLOOR;
-    let mut lower = 0f64;
-    loop {
-        auction_phase(simd, n, &cost, &mut prices, &mut x, &mut y, &mut free, eps);
-        // The primal cost of the matching, in f64 from the points, in the scaled units of `cost`.
-        let primal: f64 = x.iter().enumerate().map(|(i, &j)| distance(&a[i], &b[j])).sum::<f64>() * scale;
-        let last = eps <= eps_floor;
-        if last || n as f64 * eps as f64 <= CHECK_RATIO * rel_tol * primal {
-            lower = lower.max(dual_bound(simd, n, &cost, &prices, &mut minima).min(primal));
-            if primal - lower > rel_tol * lower && primal - lower <= COLUMN_STEP_RATIO * rel_tol * lower {
-                lower = lower.max(column_bound(simd, n, &cost, &minima).min(primal));
-            }
-            if last || primal - lower <= rel_tol * lower {
-                let assignment = x.iter().map(|&j| j as u32).collect();
-                return Ok(EmdApprox {
-                    mean_distance: primal / scale / n as f64,
-                    lower_bound: lower.max(0.0) / scale / n as f64,
-                    assignment,
-                });
-            }
-        }
-        // ε-complementary slackness bounds the gap by nε (about half of it in practice): aim the final phase
-        // at TARGET_RATIO · rel_tol · primal, but shrink ε by at most 6x per phase so each phase stays cheap.
-        let target = (TARGET_RATIO * rel_tol * primal / n as f64) as f32;
-        eps = (eps / 6.0).max(target.min(eps / 2.0)).max(eps_floor);
-    }
+    Ok(approx::solve(a, b, scale, rel_tol))
 }
 
 #[cfg(test)]
@@ -772,6 +597,24 @@ mod tests {
     }
 
     #[test]
+    fn approx_brackets_the_exact_value_on_degenerate_clouds() {
+        let n = 411;
+        let grid = |seed| -> Vec<[f32; 3]> {
+            random_cloud(n, seed).iter().map(|p| p.map(|v| (v * 2.0).round() / 2.0)).collect()
+        };
+        let planar = |seed| -> Vec<[f32; 3]> { random_cloud(n, seed).iter().map(|p| [p[0], p[1], 0.0]).collect() };
+        let line = |seed| -> Vec<[f32; 3]> { random_cloud(n, seed).iter().map(|p| [p[0], 1e-3 * p[1], 5.0]).collect() };
+        // Duplicates on a coarse grid, coplanar points against a cube, and a thin line: ties everywhere.
+        let cases = [(grid(21), grid(22)), (planar(23), random_cloud(n, 24)), (line(25), line(26))];
+        for (k, (a, b)) in cases.iter().enumerate() {
+            let exact = emd_exact(a, b).unwrap().mean_distance;
+            for tol in [0.01, 1e-3] {
+                assert_brackets(&emd_approx(a, b, tol).unwrap(), exact, tol, &format!("case {k}, tolerance {tol}"));
+            }
+        }
+    }
+
+    #[test]
     fn a_tolerance_below_f32_resolution_still_brackets_and_ends() {
         let a = random_cloud(300, 11);
         let b = random_cloud(300, 12);
@@ -783,24 +626,22 @@ mod tests {
 
     #[test]
     fn every_vector_level_gives_the_same_auction() {
+        // The exact solver's auction on the dense matrix; `approx::tests` checks the approximate solver's kernels.
         let n = 333;
         let a = random_cloud(n, 13);
         let b = random_cloud(n, 14);
         let levels = [Simd::Baseline, Simd::detect()];
+        let cost = cost_matrices(&a, &b, 0.25).1;
+        let max = cost.iter().copied().fold(0.0, f32::max);
         let run = |simd: Simd| {
-            let (cost, max) = cost_matrix_f32(simd, &a, &b, 0.25);
             let (mut p, mut x, mut y, mut free) = (vec![0f32; n], vec![NONE; n], vec![NONE; n], Vec::new());
             for eps in [max / 8.0, max / 48.0, max / 300.0] {
                 auction_phase(simd, n, &cost, &mut p, &mut x, &mut y, &mut free, eps);
             }
-            let mut minima = vec![0f32; n];
-            let bound = dual_bound(simd, n, &cost, &p, &mut minima);
-            (cost, max, p, x, bound)
+            (p, x)
         };
         let (base, wide) = (run(levels[0]), run(levels[1]));
         assert!(base == wide, "{:?} differs from the baseline", levels[1]);
-        let c64 = cost_matrices(&a, &b, 0.25).1;
-        assert_eq!(base.0, c64);
     }
 
     #[test]

@@ -16,11 +16,28 @@ pub(crate) fn rotate(p: [f64; 2], angle: f64) -> [f64; 2] {
     [c * p[0] - s * p[1], s * p[0] + c * p[1]]
 }
 
-/// Floor-plane unit direction of longitude `lon` (`CONVENTIONS.md`, "Unit ray").
-#[inline]
+/// Floor-plane unit direction of longitude `lon` (`CONVENTIONS.md`, "Unit ray"); the reference of
+/// [`column_dirs`].
+#[cfg(test)]
 pub(crate) fn dir_from_lon(lon: f64) -> [f64; 2] {
     let (s, c) = lon.sin_cos();
     [s, c]
+}
+
+/// The floor-plane unit direction ([`dir_from_lon`]) of every column of a panorama `n` columns wide, by angle
+/// addition from about `2·√n` sines and cosines (each within a few ulp of the direct value).
+pub(crate) fn column_dirs(n: usize) -> Vec<[f64; 2]> {
+    let block = (n as f64).sqrt().ceil().max(1.0) as usize;
+    let step = TAU / n as f64;
+    let offsets: Vec<(f64, f64)> = (0..block).map(|b| (b as f64 * step).sin_cos()).collect();
+    let mut dirs = Vec::with_capacity(n);
+    for first in (0..n).step_by(block) {
+        let (sa, ca) = parse3d_core::equirect::lon_from_px(first as f64, n).sin_cos();
+        for &(sb, cb) in &offsets[..block.min(n - first)] {
+            dirs.push([sa * cb + ca * sb, ca * cb - sa * sb]);
+        }
+    }
+    dirs
 }
 
 /// Distance from the origin along unit direction `dir` to the first edge of
@@ -55,22 +72,31 @@ fn edge_hit(p: [f64; 2], d: [f64; 2], dir: [f64; 2]) -> Option<f64> {
     (t > 1e-9 && (-1e-9..=1.0 + 1e-9).contains(&s)).then_some(t)
 }
 
-/// Calls `f(column)` for the columns of an `n`-column panorama whose yawed longitude (`lon_from_px(i) + yaw`)
-/// lies on the shorter arc from `a` to `b`, widened by one column on each side; for every column when the arc
-/// is within a column of π.
-pub(crate) fn for_columns_between(n: usize, yaw: f64, a: f64, b: f64, mut f: impl FnMut(usize)) {
+/// The columns of an `n`-column panorama whose yawed longitude (`lon_from_px(i) + yaw`) lies on the shorter arc
+/// from `a` to `b`, widened by one column on each side, as `count` columns from `first` (wrapping past `n − 1`);
+/// every column (`(0, n)`) when the arc is within a column of π.
+pub(crate) fn arc_columns(n: usize, yaw: f64, a: f64, b: f64) -> (usize, usize) {
     let span = (b - a + PI).rem_euclid(TAU) - PI;
     let step = TAU / n as f64;
     if span.abs() >= PI - step {
-        (0..n).for_each(f);
-        return;
+        return (0, n);
     }
     let lon = if span >= 0.0 { a } else { b };
     let start = (((lon - yaw) / TAU + 0.5) * n as f64).rem_euclid(n as f64) - 0.5;
     let count = (span.abs() / step).ceil() as usize + 3;
     let first = start.floor() as i64 - 1;
-    for k in 0..count.min(n) as i64 {
-        f((first + k).rem_euclid(n as i64) as usize);
+    (first.rem_euclid(n as i64) as usize, count.min(n))
+}
+
+/// Calls `f(column)` for the columns of [`arc_columns`], in order.
+pub(crate) fn for_columns_between(n: usize, yaw: f64, a: f64, b: f64, mut f: impl FnMut(usize)) {
+    let (first, count) = arc_columns(n, yaw, a, b);
+    let end = first + count;
+    if end <= n {
+        (first..end).for_each(f);
+    } else {
+        (first..n).for_each(&mut f);
+        (0..end - n).for_each(f);
     }
 }
 
@@ -140,6 +166,41 @@ mod tests {
         assert!(!is_simple(&bow, 1e-6));
         assert!(contains_origin(&SQUARE));
         assert!(!contains_origin(&[[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]]));
+    }
+
+    #[test]
+    fn arc_columns_wrap_and_cover_the_arc() {
+        for n in [37usize, 512] {
+            for i in 0..200 {
+                let (a, b, yaw) = (i as f64 * 0.37 - 3.0, i as f64 * 0.81 + 1.0, i as f64 * 0.13 - 1.0);
+                let mut visited = Vec::new();
+                for_columns_between(n, yaw, a, b, |c| visited.push(c));
+                let (first, count) = arc_columns(n, yaw, a, b);
+                let expected: Vec<usize> = (0..count).map(|k| (first + k) % n).collect();
+                assert_eq!(visited, expected, "n {n} arc {a} {b} yaw {yaw}");
+                // Every column strictly inside the arc is visited.
+                let span = (b - a + PI).rem_euclid(TAU) - PI;
+                for c in 0..n {
+                    let lon = parse3d_core::equirect::lon_from_px(c as f64, n) + yaw;
+                    let from_start = (lon - a.min(a + span)).rem_euclid(TAU);
+                    if from_start < span.abs() && span.abs() < PI - TAU / n as f64 {
+                        assert!(visited.contains(&c), "n {n} column {c} inside arc {a} {b}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn column_dirs_match_the_direct_directions() {
+        for n in [1usize, 7, 64, 1000, 1024] {
+            let dirs = column_dirs(n);
+            assert_eq!(dirs.len(), n);
+            for (i, d) in dirs.iter().enumerate() {
+                let e = dir_from_lon(parse3d_core::equirect::lon_from_px(i as f64, n));
+                assert!((d[0] - e[0]).abs() < 1e-15 && (d[1] - e[1]).abs() < 1e-15, "n {n} column {i}");
+            }
+        }
     }
 
     #[test]

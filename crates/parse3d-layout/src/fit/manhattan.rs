@@ -10,7 +10,7 @@ use std::f64::consts::{PI, TAU};
 use parse3d_core::fast_math;
 use rayon::prelude::*;
 
-use super::geometry::{column_hits, contains_origin, dir_from_lon, for_columns_between, is_simple};
+use super::geometry::{column_dirs, column_hits, contains_origin, for_columns_between, is_simple};
 
 /// Boundary points of one panorama, one per column.
 #[derive(Debug, Clone)]
@@ -21,6 +21,8 @@ pub(crate) struct ColumnPoints {
     pub v_ceil: Vec<f64>,
     /// Floor boundary angle below the horizon (positive), radians.
     pub v_floor: Vec<f64>,
+    /// Tangent of the ceiling boundary angle above the horizon (`tan(−v_ceil)`).
+    pub tan_ceil: Vec<f64>,
     /// Camera height above the floor, metres.
     pub camera_height: f64,
     /// Ceiling height above the camera (from the boundary ratio), metres.
@@ -67,7 +69,8 @@ impl ColumnPoints {
         ratios.select_nth_unstable_by(mid, f64::total_cmp);
         let ceiling_z = camera_height_m * ratios[mid];
         let mut pts = Self {
-            dir: (0..w).map(|i| dir_from_lon(parse3d_core::equirect::lon_from_px(i as f64, w))).collect(),
+            dir: column_dirs(w),
+            tan_ceil: ceil_trig.iter().map(|t| t.1).collect(),
             v_ceil: v_ceil.iter().map(|&v| v as f64).collect(),
             v_floor: v_floor.iter().map(|&v| v as f64).collect(),
             camera_height: camera_height_m,
@@ -121,7 +124,7 @@ impl ColumnPoints {
 /// points are turned into the candidate frame and binned (soft binning) along
 /// both axes; points on walls parallel to the axes pile up in few bins, so the
 /// yaw maximising the sum of squared bin weights wins. A coarse 2° grid over
-/// every sixteenth point is refined on a 0.5° grid over every second point, then
+/// every sixteenth point is refined on a 0.5° grid over every fourth point, then
 /// on a 0.1° grid (±0.3°) over all points, and a parabola through the best value and
 /// its neighbours gives the final yaw when it scores at least as well.
 pub(crate) fn estimate_yaw(pts: &ColumnPoints) -> Option<f64> {
@@ -281,7 +284,21 @@ impl YawScorer {
             hist[b] += l as f64;
             hist[b + 1] += h as f64;
         }
-        // Eight running sums, so that the sum of squares vectorises.
+        if 2 * bin.len() < self.nbins {
+            // Few entries (the subsampled stages): the sum of squares over the touched bins, each zeroed once
+            // read. A bin met again reads zero and adds nothing, so every touched bin counts once and the
+            // histogram is all zero afterwards.
+            let mut total = 0.0;
+            for &b in bin.iter() {
+                let b = b as usize;
+                let (v0, v1) = (hist_a[b] + hist_b[b], hist_a[b + 1] + hist_b[b + 1]);
+                hist_a[b..b + 2].fill(0.0);
+                hist_b[b..b + 2].fill(0.0);
+                total += v0 * v0 + v1 * v1;
+            }
+            return total;
+        }
+        // Eight running sums, so that the sum of squares over the whole histogram vectorises.
         let mut lanes = [0.0f64; 8];
         let (chunks_a, chunks_b) = (hist_a.chunks_exact(8), hist_b.chunks_exact(8));
         let rest: f64 = chunks_a.remainder().iter().zip(chunks_b.remainder()).map(|(a, b)| (a + b) * (a + b)).sum();
@@ -290,14 +307,13 @@ impl YawScorer {
                 *lane += (a + b) * (a + b);
             }
         }
-        let total = lanes.iter().sum::<f64>() + rest;
-        // Zero the bins that were touched (fewer than the histogram holds for the subsampled stages).
+        // Zero the bins that were touched.
         for &b in bin.iter() {
             let b = b as usize;
             hist_a[b..b + 2].fill(0.0);
             hist_b[b..b + 2].fill(0.0);
         }
-        total
+        lanes.iter().sum::<f64>() + rest
     }
 }
 
@@ -425,14 +441,38 @@ struct Sums {
 }
 
 impl Sums {
+    /// Adds the yawed point `q` with its per-axis weights `wa` ([`Yawed::axis_weights`]).
     #[inline]
-    fn add(&mut self, q: [f64; 2], dir: [f64; 2], w: f64) {
+    fn add(&mut self, q: [f64; 2], wa: [f64; 2]) {
         self.n += 1;
         for a in 0..2 {
-            let wa = w / dir[a].powi(2).max(1e-3);
-            self.sw[a] += wa;
-            self.swq[a] += wa * q[a];
-            self.swqq[a] += wa * q[a] * q[a];
+            self.sw[a] += wa[a];
+            self.swq[a] += wa[a] * q[a];
+            self.swqq[a] += wa[a] * q[a] * q[a];
+        }
+    }
+
+    /// The sums of the observations in `self` that are not in `earlier` (both running sums over columns).
+    #[inline]
+    fn minus(&self, earlier: &Self) -> Self {
+        let sub = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+        Self {
+            n: self.n - earlier.n,
+            sw: sub(self.sw, earlier.sw),
+            swq: sub(self.swq, earlier.swq),
+            swqq: sub(self.swqq, earlier.swqq),
+        }
+    }
+
+    /// The sums of two disjoint sets of observations.
+    #[inline]
+    fn plus(&self, other: &Self) -> Self {
+        let add = |a: [f64; 2], b: [f64; 2]| [a[0] + b[0], a[1] + b[1]];
+        Self {
+            n: self.n + other.n,
+            sw: add(self.sw, other.sw),
+            swq: add(self.swq, other.swq),
+            swqq: add(self.swqq, other.swqq),
         }
     }
 
@@ -449,6 +489,13 @@ pub(crate) struct Yawed {
     pub dir: Vec<[f64; 2]>,
     /// Yawed point of each column.
     pub q: Vec<[f64; 2]>,
+    /// `running[i]`: the sums of the usable columns before column `i` (`len + 1` entries), so that the sums of
+    /// any run of columns are one difference.
+    running: Vec<Sums>,
+    /// Per column and axis, the least-squares weight of the point's coordinate on that axis: the column's
+    /// weight over the squared direction component (at least 1e-3), since a wall `u[axis] = offset` is seen
+    /// at distance `offset / dir[axis]`.
+    axis_weights: Vec<[f64; 2]>,
     /// The yaw: column `i` looks along yawed longitude `lon_from_px(i) + yaw`.
     yaw: f64,
 }
@@ -458,8 +505,19 @@ impl Yawed {
     pub fn new(pts: &ColumnPoints, yaw: f64) -> Self {
         let (s, c) = (-yaw).sin_cos();
         let dir: Vec<[f64; 2]> = pts.dir.iter().map(|d| [c * d[0] - s * d[1], s * d[0] + c * d[1]]).collect();
-        let q = dir.iter().zip(&pts.d).map(|(u, &d)| [u[0] * d, u[1] * d]).collect();
-        Self { dir, q, yaw }
+        let q: Vec<[f64; 2]> = dir.iter().zip(&pts.d).map(|(u, &d)| [u[0] * d, u[1] * d]).collect();
+        let axis_weights: Vec<[f64; 2]> =
+            dir.iter().zip(&pts.w).map(|(u, &w)| [w / u[0].powi(2).max(1e-3), w / u[1].powi(2).max(1e-3)]).collect();
+        let mut running = Vec::with_capacity(pts.len() + 1);
+        let mut acc = Sums::default();
+        running.push(acc);
+        for i in 0..pts.len() {
+            if pts.w[i] > 0.0 {
+                acc.add(q[i], axis_weights[i]);
+            }
+            running.push(acc);
+        }
+        Self { dir, q, running, axis_weights, yaw }
     }
 
     /// Number of columns.
@@ -471,6 +529,17 @@ impl Yawed {
     /// (`None` when the ray hits nothing); see [`column_hits`].
     pub fn hits(&self, poly: &[[f64; 2]], out: &mut Vec<Option<(f64, usize)>>) {
         column_hits(poly, self.yaw, self.len(), |i| self.dir[i], out);
+    }
+
+    /// The sums of the usable columns `first, first + 1, …` (`count` of them, wrapping; `count <= len`).
+    fn run_sums(&self, first: usize, count: usize) -> Sums {
+        let n = self.len();
+        let end = first + count;
+        if end <= n {
+            self.running[end].minus(&self.running[first])
+        } else {
+            self.running[n].minus(&self.running[first]).plus(&self.running[end - n])
+        }
     }
 
     /// Marks in `mask` (resized to the column count) the columns within `skip` radians of any of `lons`.
@@ -510,13 +579,9 @@ pub(crate) fn fit_segments(
         let start = cols[j];
         let len = (cols[(j + 1) % k] + n - start - 1) % n + 1;
         let m = margin.min(len / 4);
-        let mut s = Sums::default();
-        for t in m..=len.saturating_sub(m) {
-            let i = (start + t) % n;
-            if pts.w[i] > 0.0 {
-                s.add(yw.q[i], yw.dir[i], pts.w[i]);
-            }
-        }
+        // Columns start + m ..= start + len − m (wrapping), as in a per-column loop.
+        let (first, count) = ((start + m) % n, (len.saturating_sub(m) + 1).saturating_sub(m).min(n));
+        let s = yw.run_sums(first, count);
         if s.n < 2 {
             return None;
         }
@@ -674,7 +739,7 @@ pub(crate) fn refine(pts: &ColumnPoints, yw: &Yawed, model: &mut Model, iteratio
             if let Some((_, e)) = hits[i]
                 && let Some(wall) = edges[e]
             {
-                sums[wall].add(yw.q[i], yw.dir[i], pts.w[i]);
+                sums[wall].add(yw.q[i], yw.axis_weights[i]);
             }
         }
         let mut next = model.clone();
@@ -737,7 +802,7 @@ pub(crate) fn rectangle_init(pts: &ColumnPoints, yw: &Yawed) -> Option<Model> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fit::geometry::{ray_hit, rotate};
+    use crate::fit::geometry::{dir_from_lon, ray_hit, rotate};
 
     fn room_points(poly: &[[f64; 2]], yaw: f64, w: usize) -> ColumnPoints {
         let h = 1.6;
@@ -769,6 +834,27 @@ mod tests {
                 yw.hits(poly, &mut hits);
                 for (i, got) in hits.iter().enumerate() {
                     assert_eq!(*got, ray_hit(poly, yw.dir[i]), "n {n} yaw {yaw} column {i}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn run_sums_equal_sums_over_the_columns() {
+        let poly = [[-2.0, -1.0], [3.0, -1.0], [3.0, 1.5], [0.5, 1.5], [0.5, 3.0], [-2.0, 3.0]];
+        let mut pts = room_points(&poly, 0.2, 256);
+        pts.w[17] = 0.0;
+        let yw = Yawed::new(&pts, 0.2);
+        for (first, count) in [(0, 256), (0, 0), (10, 30), (240, 40), (255, 1), (200, 256)] {
+            let got = yw.run_sums(first, count);
+            let mut want = Sums::default();
+            for i in (first..first + count).map(|i| i % 256).filter(|&i| pts.w[i] > 0.0) {
+                want.add(yw.q[i], yw.axis_weights[i]);
+            }
+            assert_eq!(got.n, want.n, "{first} {count}");
+            for a in 0..2 {
+                for (g, w) in [(got.sw[a], want.sw[a]), (got.swq[a], want.swq[a]), (got.swqq[a], want.swqq[a])] {
+                    assert!((g - w).abs() <= 1e-9 * (1.0 + w.abs()), "{first} {count}: {g} vs {w}");
                 }
             }
         }

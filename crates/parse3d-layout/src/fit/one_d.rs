@@ -132,16 +132,19 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
         )
         .into());
     }
-    let yaw = if params.estimate_yaw { estimate_yaw(&pts).unwrap_or(0.0) } else { 0.0 };
-    let yw = Yawed::new(&pts, yaw);
     let min_dist = params.peaks.min_distance(w);
+    // The corner peaks do not depend on the yaw: both run at once.
+    let (yaw, mut peaks) = rayon::join(
+        || if params.estimate_yaw { estimate_yaw(&pts).unwrap_or(0.0) } else { 0.0 },
+        || find_peaks(cor, min_dist, params.peaks.min_prominence),
+    );
+    let yw = Yawed::new(&pts, yaw);
     let margin = (params.corner_margin * min_dist as f64).round() as usize;
     let skip = 1.5 * std::f64::consts::TAU / w as f64;
     let jump_tol = params.jump_tolerance * min_dist as f64 * std::f64::consts::TAU / w as f64;
     let min_edge = 1e-3 * params.camera_height_m;
     let cap2 = params.selection.outlier_rad.powi(2);
 
-    let mut peaks = find_peaks(cor, min_dist, params.peaks.min_prominence);
     peaks.sort_by(|a, b| b.prominence.total_cmp(&a.prominence));
     peaks.truncate(params.peaks.max_candidates);
     if params.mode == FitMode::General && peaks.is_empty() {
@@ -320,9 +323,9 @@ fn ceiling_height(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]]) -> Option<f
     yw.hits(poly, &mut hits);
     let mut zs: Vec<f64> = hits
         .iter()
-        .zip(&pts.v_ceil)
-        .filter(|&(_, &vc)| vc < 0.0 && vc > -0.5 * PI + 1e-3)
-        .filter_map(|(hit, &vc)| hit.map(|(t, _)| t * (-vc).tan()))
+        .zip(pts.v_ceil.iter().zip(&pts.tan_ceil))
+        .filter(|&(_, (&vc, _))| vc < 0.0 && vc > -0.5 * PI + 1e-3)
+        .filter_map(|(hit, (_, &tan))| hit.map(|(t, _)| t * tan))
         .collect();
     if zs.is_empty() {
         return None;

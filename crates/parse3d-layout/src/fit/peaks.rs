@@ -47,19 +47,29 @@ pub fn find_peaks(signal: &[f32], min_distance: usize, min_prominence: f32) -> V
         return Vec::new();
     }
     let val = |i: usize| if signal[i].is_finite() { signal[i] } else { f32::MIN };
-    let mut order: Vec<usize> = (0..w).collect();
-    order.sort_unstable_by(|&a, &b| val(b).total_cmp(&val(a)).then(a.cmp(&b)));
+    // Columns by decreasing value, ties by increasing column: one integer key per column (the value's bits
+    // mapped to an order-preserving unsigned integer, inverted, above the column), sorted as plain integers.
+    let mut order: Vec<u64> = (0..w)
+        .map(|i| {
+            let bits = val(i).to_bits();
+            let ordered = if bits >> 31 == 1 { !bits } else { bits | 0x8000_0000 };
+            (u64::from(!ordered) << 32) | i as u64
+        })
+        .collect();
+    order.sort_unstable();
     let mut taken = vec![false; w];
     let mut keep = Vec::new();
     let r = min_distance.min(w / 2);
-    for &i in &order {
+    for &key in &order {
+        let i = (key & 0xffff_ffff) as usize;
         if taken[i] {
             continue;
         }
         keep.push(i);
+        // The columns within r of i, circularly (r <= w / 2, so each side wraps at most once).
         for d in 0..=r {
-            taken[(i + d) % w] = true;
-            taken[(i + w - d % w) % w] = true;
+            taken[if i + d >= w { i + d - w } else { i + d }] = true;
+            taken[if i >= d { i - d } else { i + w - d }] = true;
         }
     }
     let global_min = (0..w).map(val).fold(f32::MAX, f32::min);
@@ -160,6 +170,33 @@ mod tests {
             let best = p.iter().map(|p| p.value).fold(f32::MIN, f32::max);
             let best_q = q.iter().map(|p| p.value).fold(f32::MIN, f32::max);
             prop_assert_eq!(best, best_q);
+        }
+
+        #[test]
+        fn suppression_visits_columns_by_value_then_column(
+            v in proptest::collection::vec(prop_oneof![Just(0.5f32), Just(-0.0f32), Just(0.0f32), -1.0f32..1.0,
+                Just(f32::NAN), Just(f32::INFINITY)], 8..120),
+            r in 1usize..12
+        ) {
+            // The textbook greedy suppression: a comparison sort, then every column within r marked.
+            let w = v.len();
+            let val = |i: usize| if v[i].is_finite() { v[i] } else { f32::MIN };
+            let mut order: Vec<usize> = (0..w).collect();
+            order.sort_by(|&a, &b| val(b).total_cmp(&val(a)).then(a.cmp(&b)));
+            let (mut taken, mut keep) = (vec![false; w], Vec::new());
+            let rr = r.min(w / 2);
+            for i in order {
+                if !taken[i] {
+                    keep.push(i);
+                    for d in 0..=rr {
+                        taken[(i + d) % w] = true;
+                        taken[(i + w - d) % w] = true;
+                    }
+                }
+            }
+            keep.sort_unstable();
+            let got: Vec<usize> = find_peaks(&v, r, f32::MIN).iter().map(|p| p.column).collect();
+            prop_assert_eq!(got, keep);
         }
     }
 }

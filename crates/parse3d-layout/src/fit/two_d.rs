@@ -50,7 +50,7 @@ use parse3d_core::CoreError;
 use parse3d_core::{equirect, fast_math};
 use rayon::prelude::*;
 
-use super::geometry::{contains_origin, dir_from_lon, is_simple, rotate};
+use super::geometry::{arc_columns, column_dirs, contains_origin, is_simple, rotate};
 use super::manhattan::Wall;
 use super::one_d::LayoutFit;
 use super::params::{Fit1dParams, Fit2dParams, FitMode};
@@ -264,21 +264,6 @@ fn ln_f32(x: f32) -> f32 {
     let z = s * s;
     let series = s * (2.0 + z * (2.0 / 3.0 + z * (2.0 / 5.0 + z * (2.0 / 7.0 + z * (2.0 / 9.0)))));
     series + e as f32 * std::f32::consts::LN_2
-}
-
-/// The columns that [`for_columns_between`](super::geometry::for_columns_between) visits, as `count`
-/// columns from `first` (wrapping), without its per-column modulo.
-fn arc_columns(n: usize, yaw: f64, a: f64, b: f64) -> (usize, usize) {
-    let span = (b - a + PI).rem_euclid(TAU) - PI;
-    let step = TAU / n as f64;
-    if span.abs() >= PI - step {
-        return (0, n);
-    }
-    let lon = if span >= 0.0 { a } else { b };
-    let start = (((lon - yaw) / TAU + 0.5) * n as f64).rem_euclid(n as f64) - 0.5;
-    let count = (span.abs() / step).ceil() as usize + 3;
-    let first = start.floor() as i64 - 1;
-    (first.rem_euclid(n as i64) as usize, count.min(n))
 }
 
 /// The maps with the per-column geometry needed to score rooms (Eq. 3.4).
@@ -836,7 +821,7 @@ fn scorer<'a>(edges: &'a [f32], corners: &'a [f32], w: usize, h: usize, params: 
         corners,
         w,
         h,
-        dirs: (0..w).map(|x| dir_from_lon(equirect::lon_from_px(x as f64, w))).collect(),
+        dirs: column_dirs(w),
         camera_height: params.camera_height_m,
         log_floor: params.log_floor as f32,
         corner_weight: params.corner_term_weight,
@@ -1169,20 +1154,6 @@ mod tests {
                 assert!((flat[x] - t).abs() <= 1e-9 * t, "yaw {yaw} column {x}: {} vs {t}", flat[x]);
             }
             assert!(flat[sc.w..].iter().all(|&t| t == 1.0));
-        }
-    }
-
-    #[test]
-    fn arc_columns_are_those_of_for_columns_between() {
-        for n in [37usize, 512] {
-            for i in 0..200 {
-                let (a, b, yaw) = (i as f64 * 0.37 - 3.0, i as f64 * 0.81 + 1.0, i as f64 * 0.13 - 1.0);
-                let mut visited = Vec::new();
-                super::super::geometry::for_columns_between(n, yaw, a, b, |c| visited.push(c));
-                let (first, count) = arc_columns(n, yaw, a, b);
-                let expected: Vec<usize> = (0..count).map(|k| (first + k) % n).collect();
-                assert_eq!(visited, expected, "n {n} arc {a} {b} yaw {yaw}");
-            }
         }
     }
 

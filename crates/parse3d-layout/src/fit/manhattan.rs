@@ -259,12 +259,19 @@ impl YawScorer {
         let (bins_x, bins_y) = bin.split_at_mut(n);
         let (low_x, low_y) = low.split_at_mut(n);
         let (high_x, high_y) = high.split_at_mut(n);
+        // 2^23: adding it to a float in [0, 2^22) rounds that float to an integer held in the low mantissa bits.
+        const ROUNDER: f32 = 8_388_608.0;
         let place = |q: f32, w: f32| -> (i32, f32, f32) {
-            // Points lie within `reach`, so `x` is in [0, nbins − 2]; the clamp only guards the histogram's ends.
-            let x = ((q + self.reach) * self.inv_bin).clamp(0.0, top);
-            // Non-negative, so truncation is the floor.
-            let b0 = x as i32;
-            let f = x - b0 as f32;
+            // Points lie within `reach`, so `x` is in [0, nbins − 2]; the bounds only guard the histogram's ends.
+            // Written as selects (and the floor below by integer arithmetic) so that the loop vectorises.
+            let x = (q + self.reach) * self.inv_bin;
+            let x = if x > 0.0 { x } else { 0.0 };
+            let x = if x < top { x } else { top };
+            let y = x + ROUNDER;
+            let up = y - ROUNDER > x;
+            // floor(x) = round(x), less one where rounding went up.
+            let b0 = (y.to_bits() - ROUNDER.to_bits()) as i32 - i32::from(up);
+            let f = x - (y - ROUNDER - if up { 1.0 } else { 0.0 });
             (b0, w * (1.0 - f), w * f)
         };
         for i in 0..n {
@@ -277,12 +284,14 @@ impl YawScorer {
         // Two copies of the histogram, alternating between consecutive entries: neighbouring points mostly fall
         // in the same bins, and one copy would chain every addition on the one before.
         let (hist_a, hist_b) = scratch.hist.split_at_mut(2 * self.nbins);
-        let entries = bin.iter().zip(low.iter()).zip(high.iter());
-        for (i, ((&b, &l), &h)) in entries.enumerate() {
-            let hist = if i % 2 == 0 { &mut *hist_a } else { &mut *hist_b };
-            let b = b as usize;
-            hist[b] += l as f64;
-            hist[b + 1] += h as f64;
+        // 2·n entries: whole pairs.
+        let pairs = bin.chunks_exact(2).zip(low.chunks_exact(2)).zip(high.chunks_exact(2));
+        for ((b, l), h) in pairs {
+            let (b0, b1) = (b[0] as usize, b[1] as usize);
+            hist_a[b0] += l[0] as f64;
+            hist_a[b0 + 1] += h[0] as f64;
+            hist_b[b1] += l[1] as f64;
+            hist_b[b1 + 1] += h[1] as f64;
         }
         if 2 * bin.len() < self.nbins {
             // Few entries (the subsampled stages): the sum of squares over the touched bins, each zeroed once
@@ -307,12 +316,9 @@ impl YawScorer {
                 *lane += (a + b) * (a + b);
             }
         }
-        // Zero the bins that were touched.
-        for &b in bin.iter() {
-            let b = b as usize;
-            hist_a[b..b + 2].fill(0.0);
-            hist_b[b..b + 2].fill(0.0);
-        }
+        // Many entries: clearing the whole histogram is cheaper than clearing the touched bins one by one.
+        hist_a.fill(0.0);
+        hist_b.fill(0.0);
         lanes.iter().sum::<f64>() + rest
     }
 }
@@ -699,24 +705,42 @@ pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], c
     let (h, c) = (pts.camera_height, pts.ceiling_z);
     let mut hits = Vec::new();
     yw.hits(poly, &mut hits);
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (i, hit) in hits.iter().enumerate().filter(|&(i, _)| pts.w[i] > 0.0) {
-        n += 1;
-        let Some((t, _)) = *hit else {
-            sum = f64::INFINITY;
-            continue;
-        };
-        let mut r = 0.0;
-        let (vf, vc) = (pts.v_floor[i], pts.v_ceil[i]);
-        // t > 0, so atan(z / t) is atan2(z, t).
-        if vf > 0.0 {
-            r += (fast_math::atan2(h, t) - vf).powi(2);
-        }
-        if vc < 0.0 {
-            r += (fast_math::atan2(c, t) + vc).powi(2);
-        }
-        sum += (0.5 * r).min(cap2);
+    let missed = hits.iter().zip(&pts.w).any(|(hit, &w)| w > 0.0 && hit.is_none());
+    if missed {
+        return (f64::INFINITY, pts.usable());
     }
+    // The terms in f32 (the residuals are small angles, the arctangent is the same polynomial as in f64), with
+    // selects only, every column computed, over plain slices, so that the loop vectorises; sums in f64.
+    let ts: Vec<f32> = hits.iter().map(|hit| hit.map_or(1.0, |(t, _)| t as f32)).collect();
+    let (h, c, cap2) = (h as f32, c as f32, cap2 as f32);
+    let term = |t: f32, w: f64, vf: f64, vc: f64| -> f64 {
+        let (vf, vc) = (vf as f32, vc as f32);
+        // t > 0, so atan(z / t) is atan2(z, t).
+        let (rf, rc) = (fast_math::atan2_f32(h, t) - vf, fast_math::atan2_f32(c, t) + vc);
+        let r = if vf > 0.0 { rf * rf } else { 0.0 } + if vc < 0.0 { rc * rc } else { 0.0 };
+        let term = 0.5 * r;
+        let term = if term < cap2 { term } else { cap2 };
+        if w > 0.0 { term as f64 } else { 0.0 }
+    };
+    const LANES: usize = 8;
+    let (t8, w8, f8, c8) = (
+        ts.chunks_exact(LANES),
+        pts.w.chunks_exact(LANES),
+        pts.v_floor.chunks_exact(LANES),
+        pts.v_ceil.chunks_exact(LANES),
+    );
+    let mut sum: f64 = (t8.remainder().iter().zip(w8.remainder()))
+        .zip(f8.remainder().iter().zip(c8.remainder()))
+        .map(|((&t, &w), (&vf, &vc))| term(t, w, vf, vc))
+        .sum();
+    let mut lanes = [0.0f64; LANES];
+    for ((t, w), (vf, vc)) in t8.zip(w8).zip(f8.zip(c8)) {
+        for l in 0..LANES {
+            lanes[l] += term(t[l], w[l], vf[l], vc[l]);
+        }
+    }
+    sum += lanes.iter().sum::<f64>();
+    let n = pts.usable();
     (sum, n)
 }
 
@@ -856,6 +880,40 @@ mod tests {
                 for (g, w) in [(got.sw[a], want.sw[a]), (got.swq[a], want.swq[a]), (got.swqq[a], want.swqq[a])] {
                     assert!((g - w).abs() <= 1e-9 * (1.0 + w.abs()), "{first} {count}: {g} vs {w}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn yaw_scores_equal_a_plain_soft_binning() {
+        // Points on and off a grid of bin edges, few (touched-bin sum) and many (whole-histogram sum).
+        let scorer = YawScorer { reach: 4.0, inv_bin: 100.0, nbins: 802 };
+        for count in [5usize, 64, 1000] {
+            let mut pts = YawPoints::default();
+            for i in 0..count {
+                let a = i as f32 * 0.731;
+                let r = if i % 3 == 0 { 2.0 } else { 0.5 + (i % 7) as f32 * 0.37 };
+                pts.push(r * a.cos(), r * a.sin(), 0.25 + (i % 4) as f32 * 0.25);
+            }
+            let mut scratch = YawScratch::new(scorer.nbins, count);
+            for yaw in [0.0, 0.3, -0.7] {
+                let got = scorer.score(&pts, yaw, &mut scratch);
+                let (s, c) = ((-yaw).sin_cos().0 as f32, (-yaw).sin_cos().1 as f32);
+                let mut hist = vec![0.0f64; 2 * scorer.nbins];
+                for i in 0..count {
+                    let (px, py, w) = (pts.x[i], pts.y[i], pts.w[i]);
+                    for (axis, q) in [(0, c * px - s * py), (1, s * px + c * py)] {
+                        let x = ((q + scorer.reach) * scorer.inv_bin).clamp(0.0, (scorer.nbins - 2) as f32);
+                        let b = x.floor();
+                        let f = x - b;
+                        let b = b as usize + axis * scorer.nbins;
+                        hist[b] += (w * (1.0 - f)) as f64;
+                        hist[b + 1] += (w * f) as f64;
+                    }
+                }
+                let want: f64 = hist.iter().map(|v| v * v).sum();
+                assert!((got - want).abs() <= 1e-12 * want, "{count} points, yaw {yaw}: {got} vs {want}");
+                assert!(scratch.hist.iter().all(|&v| v == 0.0), "histogram left dirty");
             }
         }
     }

@@ -112,32 +112,34 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
     }
     parse3d_core::error::check_finite_f32("bon", bon)?;
     parse3d_core::error::check_finite_f32("cor", cor)?;
-    let h = w / 2;
-    let (pts, ceiling0) = ColumnPoints::from_boundaries(
-        &bon[..w],
-        &bon[w..],
-        params.camera_height_m,
-        0.5 * PI / h as f64,
-    )
-    .ok_or_else(|| {
-        CoreError::degenerate("bon", "fewer than 8 columns have the ceiling above and the floor below the horizon")
-    })?;
-    if pts.usable() < w / 4 {
-        return Err(CoreError::degenerate(
-            "bon",
-            format!(
-                "only {} of {w} columns have a usable boundary (ceiling above, floor below the horizon)",
-                pts.usable()
-            ),
-        )
-        .into());
-    }
     let min_dist = params.peaks.min_distance(w);
-    // The corner peaks do not depend on the yaw: both run at once.
-    let (yaw, mut peaks) = rayon::join(
-        || if params.estimate_yaw { estimate_yaw(&pts).unwrap_or(0.0) } else { 0.0 },
+    // The corner peaks depend on neither the boundary points nor the yaw: they are found meanwhile.
+    let (points, peaks) = rayon::join(
+        || -> Result<(ColumnPoints, f64, f64), LayoutError> {
+            let (pts, ceiling0) =
+                ColumnPoints::from_boundaries(&bon[..w], &bon[w..], params.camera_height_m, 0.5 * PI / (w / 2) as f64)
+                    .ok_or_else(|| {
+                        CoreError::degenerate(
+                            "bon",
+                            "fewer than 8 columns have the ceiling above and the floor below the horizon",
+                        )
+                    })?;
+            if pts.usable() < w / 4 {
+                return Err(CoreError::degenerate(
+                    "bon",
+                    format!(
+                        "only {} of {w} columns have a usable boundary (ceiling above, floor below the horizon)",
+                        pts.usable()
+                    ),
+                )
+                .into());
+            }
+            let yaw = if params.estimate_yaw { estimate_yaw(&pts).unwrap_or(0.0) } else { 0.0 };
+            Ok((pts, ceiling0, yaw))
+        },
         || find_peaks(cor, min_dist, params.peaks.min_prominence),
     );
+    let ((pts, ceiling0, yaw), mut peaks) = (points?, peaks);
     let yw = Yawed::new(&pts, yaw);
     let margin = (params.corner_margin * min_dist as f64).round() as usize;
     let skip = 1.5 * std::f64::consts::TAU / w as f64;

@@ -354,7 +354,9 @@ pub(crate) enum JointKind {
 /// there (the nearer wall hides a recess): parallel neighbours are joined by
 /// one hidden wall through the joint ray, perpendicular ones by a hidden step
 /// of two walls through the points where the joint ray meets them. `kinds`
-/// can fix that choice per perpendicular joint.
+/// can fix that choice per perpendicular joint, and `depths` can push a
+/// hidden step's recess beyond the joint ray (the boundary does not see how
+/// deep it goes).
 #[derive(Debug, Clone)]
 pub(crate) struct Model {
     /// The walls.
@@ -367,12 +369,16 @@ pub(crate) struct Model {
     /// Per joint, how perpendicular walls connect there; empty means
     /// [`JointKind::Auto`] everywhere.
     pub kinds: Vec<JointKind>,
+    /// Per joint, how far (metres, ≥ 0) the recess of a hidden step reaches
+    /// beyond the joint ray; empty means 0 everywhere, the shallowest recess
+    /// that explains the boundary (see [`Model::step_corners`]).
+    pub depths: Vec<f64>,
 }
 
 impl Model {
     /// A model whose joints are all decided by `jump_tol`.
     pub fn new(walls: Vec<Wall>, joints: Vec<[f64; 2]>, jump_tol: f64) -> Self {
-        Self { walls, joints, jump_tol, kinds: Vec::new() }
+        Self { walls, joints, jump_tol, kinds: Vec::new(), depths: Vec::new() }
     }
 
     /// Whether `other` has the same walls (axes) and joints as `self`,
@@ -382,6 +388,7 @@ impl Model {
             && self.walls.iter().zip(&other.walls).all(|(a, b)| a.axis == b.axis)
             && self.joints == other.joints
             && self.kinds == other.kinds
+            && self.depths == other.depths
             && self.jump_tol == other.jump_tol
     }
 
@@ -403,6 +410,31 @@ impl Model {
         let step_ok = dir[a.axis].abs() > 1e-6 && dir[b.axis].abs() > 1e-6;
         let (ta, tb) = if step_ok { (a.offset / dir[a.axis], b.offset / dir[b.axis]) } else { (0.0, 0.0) };
         (c, ang, (ta > 0.0 && tb > 0.0).then_some((ta, tb)))
+    }
+
+    /// The three corners of a hidden step at perpendicular joint `j` whose
+    /// ray meets wall `j` at `ta` and wall `j + 1` at `tb`: P on wall `j`,
+    /// the step corner, Q on wall `j + 1`. The nearer wall ends at the joint
+    /// ray in a visible convex corner; the farther one runs on behind it for
+    /// `depths[j]` metres beyond the ray (0: it ends on the ray), where a
+    /// hidden wall parallel to the nearer one closes the recess, and a hidden
+    /// wall parallel to the farther one leads back to the convex corner.
+    pub fn step_corners(&self, j: usize, ta: f64, tb: f64) -> [[f64; 2]; 3] {
+        let k = self.walls.len();
+        let (a, b) = (self.walls[j], self.walls[(j + 1) % k]);
+        let dir = self.joints[j];
+        let mut p = [ta * dir[0], ta * dir[1]];
+        let mut q = [tb * dir[0], tb * dir[1]];
+        let depth = self.depths.get(j).copied().unwrap_or(0.0);
+        if ta >= tb {
+            p[b.axis] += depth * b.offset.signum();
+        } else {
+            q[a.axis] += depth * a.offset.signum();
+        }
+        let mut st = [0.0; 2];
+        st[b.axis] = p[b.axis];
+        st[a.axis] = q[a.axis];
+        [p, st, q]
     }
 
     /// The perpendicular joints where both a visible corner and a hidden step
@@ -548,6 +580,14 @@ impl Yawed {
         }
     }
 
+    /// The panorama column (pixel-index coordinate, in `[−0.5, W − 0.5)`) at which the yawed-frame point `p`
+    /// appears.
+    pub fn column_of(&self, p: [f64; 2]) -> f64 {
+        let n = self.len() as f64;
+        let lon = p[0].atan2(p[1]) - self.yaw;
+        ((lon / TAU + 0.5) * n).rem_euclid(n) - 0.5
+    }
+
     /// Marks in `mask` (resized to the column count) the columns within `skip` radians of any of `lons`.
     fn mark_near(&self, lons: &[f64], skip: f64, mask: &mut Vec<bool>) {
         mask.clear();
@@ -629,6 +669,10 @@ pub(crate) fn merge_parallel(model: &mut Model, rel_tol: f64) {
             model.kinds[j] = model.kinds[next];
             model.kinds.remove(next);
         }
+        if !model.depths.is_empty() {
+            model.depths[j] = model.depths[next];
+            model.depths.remove(next);
+        }
     }
 }
 
@@ -648,15 +692,9 @@ pub(crate) fn assemble(model: &Model) -> Option<Assembled> {
         let next = Some((j + 1) % k);
         if a.axis != b.axis {
             let (c, ang, step) = model.perpendicular_joint(j);
-            let dir = model.joints[j];
             if let (true, Some((ta, tb))) = (model.wants_step(j, ang), step) {
-                // Hidden step: P on wall a and Q on wall b, both on the joint ray.
-                let p = [ta * dir[0], ta * dir[1]];
-                let q = [tb * dir[0], tb * dir[1]];
-                let mut st = [0.0; 2];
-                st[b.axis] = p[b.axis];
-                st[a.axis] = q[a.axis];
-                corners.extend([p, st, q]);
+                // Hidden step: P on wall a and Q on wall b (on the joint ray unless the recess is deeper).
+                corners.extend(model.step_corners(j, ta, tb));
                 edges.extend([None, None, next]);
             } else {
                 corners.push(c);
@@ -694,6 +732,122 @@ pub(crate) fn is_valid(model: &Model, min_edge: f64) -> bool {
     match assemble(model) {
         Some((poly, _)) => poly.len() >= 4 && is_simple(&poly, min_edge) && contains_origin(&poly),
         None => false,
+    }
+}
+
+/// The corner signal as evidence for hidden corners (see [`deepen_recesses`]).
+pub(crate) struct CornerEvidence<'a> {
+    /// The wall-wall probability of every column.
+    pub cor: &'a [f32],
+    /// The columns of the peaks clear enough to place a hidden corner on.
+    pub peak_cols: &'a [usize],
+    /// A peak within this many columns of a corner is explained by it.
+    pub explained_px: f64,
+}
+
+/// Gives each hidden step of `model` the recess depth ([`Model::depths`])
+/// whose hidden corners the corner signal supports best.
+///
+/// The boundary fixes a step's walls but not how far its recess reaches
+/// behind the nearer wall: every depth leaves the visible boundary unchanged
+/// while the two hidden corners stay hidden. HorizonNet's `cor` marks
+/// occluded corners too: a step whose shallowest recess leaves its step
+/// corner on no peak of `evidence` that the room's other corners leave
+/// unexplained (none of them within `explained_px` columns) gets the depth
+/// that puts both hidden corners within `explained_px` of two distinct such
+/// peaks, the one with the highest summed log corner probability `cor` of
+/// the two, provided the room stays valid and its boundary χ² (see
+/// [`boundary_chi2`], outliers capped at `cap2`) does not grow. Otherwise
+/// the recess stays as shallow as the boundary allows.
+pub(crate) fn deepen_recesses(
+    pts: &ColumnPoints,
+    yw: &Yawed,
+    model: &mut Model,
+    evidence: &CornerEvidence,
+    min_edge: f64,
+    cap2: f64,
+) {
+    let CornerEvidence { cor, peak_cols, explained_px } = *evidence;
+    let k = model.walls.len();
+    let n = cor.len();
+    if n != yw.len() || k < 2 {
+        return;
+    }
+    let steps: Vec<(usize, f64, f64)> = (0..k)
+        .filter(|&j| model.walls[j].axis != model.walls[(j + 1) % k].axis)
+        .filter_map(|j| {
+            let (_, ang, step) = model.perpendicular_joint(j);
+            let (ta, tb) = step?;
+            model.wants_step(j, ang).then_some((j, ta, tb))
+        })
+        .collect();
+    if steps.is_empty() {
+        return;
+    }
+    let Some((poly, _)) = assemble(model) else { return };
+    let mut chi2 = boundary_chi2(pts, yw, &poly, cap2).0;
+    let log_cor = |x: f64| (cor[(x.round() as i64).rem_euclid(n as i64) as usize] as f64).max(1e-3).ln();
+    let gap = |x: f64, c: usize| {
+        let d = (x - c as f64).abs().rem_euclid(n as f64);
+        d.min(n as f64 - d)
+    };
+    for (j, ta, tb) in steps {
+        let (a, b) = (model.walls[j], model.walls[(j + 1) % k]);
+        // The recess deepens along axis `m` from `s0`; its two hidden corners keep their axis-`o` coordinates.
+        let [p, st, q] = model.step_corners(j, ta, tb);
+        let (m, o, s0, sign, moving) = if ta >= tb {
+            (b.axis, a.axis, p[b.axis], b.offset.signum(), [a.offset, q[a.axis]])
+        } else {
+            (a.axis, b.axis, q[a.axis], a.offset.signum(), [b.offset, p[b.axis]])
+        };
+        let base = if model.depths.is_empty() { 0.0 } else { model.depths[j] };
+        let Some((poly, _)) = assemble(model) else { return };
+        let hidden = [if ta >= tb { p } else { q }, st];
+        let others: Vec<f64> = poly.iter().filter(|c| !hidden.contains(c)).map(|&c| yw.column_of(c)).collect();
+        let free: Vec<usize> =
+            peak_cols.iter().copied().filter(|&c| c < n && others.iter().all(|&x| gap(x, c) > explained_px)).collect();
+        // The free peak nearest to column `x`, when one lies within `explained_px`.
+        let matched = |x: f64| {
+            free.iter().copied().filter(|&c| gap(x, c) <= explained_px).min_by(|&a, &b| gap(x, a).total_cmp(&gap(x, b)))
+        };
+        if matched(yw.column_of(st)).is_some() {
+            continue;
+        }
+        let mut trial = model.clone();
+        trial.depths.resize(k, 0.0);
+        let mut candidates: Vec<(f64, f64)> = Vec::new();
+        for &c in &free {
+            let d = yw.dir[c];
+            for x in moving {
+                let t = x / d[o];
+                let depth = base + (t * d[m] - s0) * sign;
+                if !(d[o].abs() > 1e-9 && t > 0.0 && depth.is_finite() && depth > base + 1e-6 * (1.0 + s0.abs())) {
+                    continue;
+                }
+                trial.depths[j] = depth;
+                let [p, st, q] = trial.step_corners(j, ta, tb);
+                let (e, st) = (yw.column_of(if ta >= tb { p } else { q }), yw.column_of(st));
+                if let (Some(pe), Some(ps)) = (matched(e), matched(st))
+                    && pe != ps
+                {
+                    candidates.push((log_cor(e) + log_cor(st), depth));
+                }
+            }
+        }
+        candidates.sort_by(|x, y| y.0.total_cmp(&x.0).then(x.1.total_cmp(&y.1)));
+        for &(_, depth) in &candidates {
+            trial.depths[j] = depth;
+            if !is_valid(&trial, min_edge) {
+                continue;
+            }
+            let Some((poly, _)) = assemble(&trial) else { continue };
+            let x2 = boundary_chi2(pts, yw, &poly, cap2).0;
+            if x2 <= chi2 * (1.0 + 1e-9) + 1e-12 {
+                chi2 = x2;
+                *model = trial;
+                break;
+            }
+        }
     }
 }
 
@@ -943,6 +1097,7 @@ mod tests {
             joints: vec![[1.0, 2.0], [1.0, -1.0], [-1.0, -1.0], [-0.6, 0.8], [-2.0, 2.0]],
             jump_tol: 0.05,
             kinds: Vec::new(),
+            depths: Vec::new(),
         };
         let (poly, edges) = assemble(&model).unwrap();
         assert_eq!(poly.len(), 6);
@@ -965,6 +1120,7 @@ mod tests {
             joints: vec![joint, [-0.93, -0.365], [-5.5, 4.0], [1.2, 4.0]],
             jump_tol,
             kinds,
+            depths: Vec::new(),
         };
         let corners = |m: &Model| assemble(m).unwrap().0.len();
         let loose = model(0.5, Vec::new());
@@ -1002,6 +1158,7 @@ mod tests {
             joints: vec![[1.2, -0.6], joint, [-5.5, 4.0], [1.2, 4.0]],
             jump_tol: 0.05,
             kinds: Vec::new(),
+            depths: Vec::new(),
         };
         let (poly, edges) = assemble(&model).unwrap();
         assert_eq!(poly.len(), 6);
@@ -1009,5 +1166,41 @@ mod tests {
         assert!(is_valid(&model, 1e-3));
         let no_jump = Model { jump_tol: f64::INFINITY, ..model };
         assert_eq!(assemble(&no_jump).unwrap().0.len(), 4);
+    }
+
+    #[test]
+    fn deeper_recess_keeps_the_visible_boundary() {
+        // The step of `perpendicular_jump_inserts_a_hidden_step`: the near wall v = -0.6 ends at the joint ray,
+        // the far wall u = -5.5 runs on behind it for `depth` metres.
+        let model = |depth: f64| Model {
+            walls: vec![
+                Wall { axis: 0, offset: 1.2 },
+                Wall { axis: 1, offset: -0.6 },
+                Wall { axis: 0, offset: -5.5 },
+                Wall { axis: 1, offset: 4.0 },
+            ],
+            joints: vec![[1.2, -0.6], [-0.93, -0.365], [-5.5, 4.0], [1.2, 4.0]],
+            jump_tol: 0.05,
+            kinds: Vec::new(),
+            depths: vec![0.0, depth, 0.0, 0.0],
+        };
+        let (shallow, _) = assemble(&model(0.0)).unwrap();
+        let (deep, edges) = assemble(&model(1.0)).unwrap();
+        assert_eq!(shallow.len(), 6);
+        assert_eq!(deep.len(), 6);
+        assert_eq!(edges.iter().filter(|e| e.is_none()).count(), 2);
+        assert!(is_valid(&model(1.0), 1e-3));
+        // The recess grows by depth times its width (from the convex corner to the far wall).
+        let (ta, tb) = (0.6 / 0.365, 5.5 / 0.93);
+        let width = 5.5 - 0.93 * ta;
+        let area = |p: &[[f64; 2]]| crate::polygon::signed_area(p).abs();
+        assert!((area(&deep) - area(&shallow) - width).abs() < 1e-9);
+        assert!(tb > ta);
+        // Every ray from the camera sees the same wall at the same distance.
+        for i in 0..720 {
+            let dir = dir_from_lon(i as f64 * TAU / 720.0);
+            let (a, b) = (ray_hit(&shallow, dir).unwrap(), ray_hit(&deep, dir).unwrap());
+            assert!((a.0 - b.0).abs() < 1e-9, "ray {i}: {a:?} vs {b:?}");
+        }
     }
 }

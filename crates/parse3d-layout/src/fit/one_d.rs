@@ -7,8 +7,10 @@
 //! 1. turns both boundaries into metric floor-plan points per column, weighted
 //!    by their inverse variance under angular noise;
 //! 2. estimates the room's yaw from local principal directions of the points;
-//! 3. ranks corner candidates by prominence and selects the wall count by a
-//!    BIC-style score combining the boundary fit with the corner evidence;
+//! 3. ranks corner candidates by prominence (peaks at least the minimum
+//!    distance apart, and closer ones prominent enough to stand alone) and
+//!    selects the wall count by a BIC-style score combining the boundary fit
+//!    with the corner evidence;
 //! 4. fits each wall (either orientation, occluded walls inserted where two
 //!    neighbours are parallel) by weighted least squares in f64, refines by
 //!    re-assigning columns to the walls their rays hit, and rejects any
@@ -17,7 +19,11 @@
 //!    decision is unsure are enumerated: each is tried as a visible (convex or
 //!    concave) corner and as a convex corner hiding a recess, and the variant
 //!    with the lowest selection cost is kept. Corner counts whose first fits
-//!    coincide once spurious corners are merged are refined only once;
+//!    coincide once spurious corners are merged are refined only once. The
+//!    boundary cannot see how deep a recess hidden behind a convex corner
+//!    reaches; the corner signal can (it marks occluded corners too), so each
+//!    hidden step reaches as deep as clear peaks at both of its hidden corners
+//!    say, else only as deep as the boundary requires;
 //! 5. sets the ceiling height from the ceiling boundary.
 //!
 //! ```
@@ -39,11 +45,10 @@ use rayon::prelude::*;
 
 use super::geometry::rotate;
 use super::manhattan::{
-    ColumnPoints, JointKind, Model, Yawed, assemble, boundary_chi2, estimate_yaw, fit_segments, is_valid,
-    merge_parallel, rectangle_init, refine,
+    ColumnPoints, CornerEvidence, JointKind, Model, Yawed, assemble, boundary_chi2, deepen_recesses, estimate_yaw,
+    fit_segments, is_valid, merge_parallel, rectangle_init, refine,
 };
 use super::params::{Fit1dParams, FitMode};
-use super::peaks::find_peaks;
 use crate::{Layout, LayoutError};
 
 /// Most column re-assignment passes of a rectangle started from the boundary alone (they stop once converged).
@@ -137,7 +142,7 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
             let yaw = if params.estimate_yaw { estimate_yaw(&pts).unwrap_or(0.0) } else { 0.0 };
             Ok((pts, ceiling0, yaw))
         },
-        || find_peaks(cor, min_dist, params.peaks.min_prominence),
+        || params.peaks.find(cor),
     );
     let ((pts, ceiling0, yaw), mut peaks) = (points?, peaks);
     let yw = Yawed::new(&pts, yaw);
@@ -153,7 +158,14 @@ pub fn fit_1d(bon: &[f32], cor: &[f32], params: &Fit1dParams) -> Result<LayoutFi
         return Err(LayoutError::NoCornerEvidence { what: "cor".into() });
     }
 
-    let finish = |model: Model, cols: Vec<usize>, chi2: f64, n: usize| -> Result<LayoutFit, LayoutError> {
+    // The peaks clear enough to place a hidden corner on the corner signal alone (the prominence a close
+    // corner needs, for the same reason: no boundary evidence backs it); a peak within the corner margin of a
+    // corner is that corner's.
+    let peak_cols: Vec<usize> =
+        peaks.iter().filter(|p| p.prominence >= params.peaks.close_min_prominence).map(|p| p.column).collect();
+    let finish = |mut model: Model, cols: Vec<usize>, chi2: f64, n: usize| -> Result<LayoutFit, LayoutError> {
+        let evidence = CornerEvidence { cor, peak_cols: &peak_cols, explained_px: margin as f64 };
+        deepen_recesses(&pts, &yw, &mut model, &evidence, min_edge, cap2);
         let (poly, _) = assemble(&model).ok_or_else(|| CoreError::degenerate("fitted room", "walls do not meet"))?;
         let is_cuboid = poly.len() == 4;
         let floor: Vec<[f64; 2]> = poly.iter().map(|&c| rotate(c, yaw)).collect();
@@ -362,6 +374,38 @@ mod tests {
             assert!((area(&fit.layout.floor_xy_m) - area(&room.floor_xy_m)).abs() < 0.05, "yaw {yaw}: {fit:?}");
             assert!((fit.layout.ceiling_z_m - 1.1).abs() < 0.01);
         }
+    }
+
+    /// A long room with a corridor (x in [1.7, 3.2], down to y = −4) whose far corners the room's wall
+    /// y = −0.75 hides; only the corridor's side wall x = 3.2 shows beyond the convex corner (1.7, −0.75).
+    fn corridor_room() -> Layout {
+        let poly = [[-8.0, 0.75], [3.2, 0.75], [3.2, -4.0], [1.7, -4.0], [1.7, -0.75], [-8.0, -0.75]];
+        Layout::new(poly.to_vec(), 1.6, 1.1).unwrap()
+    }
+
+    #[test]
+    fn hidden_corridor_takes_its_depth_from_the_corner_signal() {
+        let room = corridor_room();
+        let out = render_1d(&room, 1024, &Noise::clean()).unwrap();
+        let fit = fit_1d(&out.bon, &out.cor, &Fit1dParams::default()).unwrap();
+        assert_eq!(fit.layout.wall_count(), 6);
+        let want = area(&room.floor_xy_m);
+        assert!((area(&fit.layout.floor_xy_m) - want).abs() < 0.1, "{fit:?}");
+        // Without peaks at the hidden corners the recess stays as shallow as the boundary allows.
+        let corners = room.to_corners(1024, 512).unwrap();
+        let visible: Vec<f64> = [0, 1, 4, 5].iter().map(|&k| corners[2 * k][0]).collect();
+        let cor: Vec<f32> = (0..1024)
+            .map(|i| {
+                let d = visible
+                    .iter()
+                    .map(|&c| (i as f64 - c).abs().min(1024.0 - (i as f64 - c).abs()))
+                    .fold(f64::MAX, f64::min);
+                0.96f64.powf(d.round()) as f32
+            })
+            .collect();
+        let fit = fit_1d(&out.bon, &cor, &Fit1dParams::default()).unwrap();
+        let shallow = want - 1.5 * (4.0 - 0.75 * 3.2 / 1.7);
+        assert!((area(&fit.layout.floor_xy_m) - shallow).abs() < 0.1, "{fit:?}");
     }
 
     #[test]

@@ -44,18 +44,65 @@ pub struct PeakParams {
     pub min_prominence: f32,
     /// At most this many candidates (the most prominent) enter model selection.
     pub max_candidates: usize,
+    /// Corners closer than the minimum distance: a peak within
+    /// `min_distance_px_at_1024` of a higher one is still a candidate when it
+    /// lies more than this far (pixels at W = 1024, scaled) from every other
+    /// candidate and its prominence reaches `close_min_prominence`. 3 px
+    /// (about 1°) only keeps the maxima of one corner's peak together; the
+    /// prominence decides.
+    pub close_distance_px_at_1024: f64,
+    /// Prominence a peak needs to stand as a corner on the corner signal
+    /// alone: a peak closer than the minimum distance, or one that places a
+    /// corner hidden from the boundary (the far end of an occluded recess).
+    /// Two corners `s` pixels apart in HorizonNet's `0.96^d` target leave a
+    /// valley of `0.96^(s/2)` between them, so a prominence of
+    /// `1 − 0.96^(s/2)`; 0.15 admits corners at least 8 px apart, and is
+    /// several times the peak prominence that column noise of a few
+    /// hundredths produces.
+    pub close_min_prominence: f32,
 }
 
 impl Default for PeakParams {
     fn default() -> Self {
-        Self { min_distance_px_at_1024: 20.0, min_prominence: 0.03, max_candidates: 24 }
+        Self {
+            min_distance_px_at_1024: 20.0,
+            min_prominence: 0.03,
+            max_candidates: 24,
+            close_distance_px_at_1024: 3.0,
+            close_min_prominence: 0.15,
+        }
     }
 }
 
 impl PeakParams {
     /// The minimum peak distance in columns for a panorama `width` wide.
     pub fn min_distance(&self, width: usize) -> usize {
-        ((self.min_distance_px_at_1024 * width as f64 / 1024.0).round() as usize).max(1)
+        Self::columns(self.min_distance_px_at_1024, width)
+    }
+
+    /// The minimum distance of a close corner ([`Self::close_distance_px_at_1024`]) in columns for a panorama
+    /// `width` wide.
+    pub fn close_distance(&self, width: usize) -> usize {
+        Self::columns(self.close_distance_px_at_1024, width)
+    }
+
+    fn columns(px_at_1024: f64, width: usize) -> usize {
+        ((px_at_1024 * width as f64 / 1024.0).round() as usize).max(1)
+    }
+
+    /// The corner candidates of the column response `signal`: the peaks of
+    /// [`find_peaks`](crate::fit::peaks::find_peaks) at the minimum distance,
+    /// and the prominent close ones (see [`Self::close_min_prominence`]),
+    /// sorted by column.
+    pub fn find(&self, signal: &[f32]) -> Vec<crate::fit::peaks::Peak> {
+        let w = signal.len();
+        crate::fit::peaks::find_peaks_with_close(
+            signal,
+            self.min_distance(w),
+            self.min_prominence,
+            self.close_distance(w),
+            self.close_min_prominence,
+        )
     }
 }
 
@@ -134,6 +181,12 @@ impl Fit1dParams {
         }
         if !(self.peaks.min_prominence.is_finite() && self.peaks.min_prominence >= 0.0) {
             return Err(bad("peaks.min_prominence", "must be finite and >= 0".into()));
+        }
+        if !(self.peaks.close_distance_px_at_1024.is_finite() && self.peaks.close_distance_px_at_1024 > 0.0) {
+            return Err(bad("peaks.close_distance_px_at_1024", "must be finite and > 0".into()));
+        }
+        if !(self.peaks.close_min_prominence.is_finite() && self.peaks.close_min_prominence >= 0.0) {
+            return Err(bad("peaks.close_min_prominence", "must be finite and >= 0".into()));
         }
         if self.peaks.max_candidates < 4 {
             return Err(bad("peaks.max_candidates", format!("must be >= 4, got {}", self.peaks.max_candidates)));
@@ -270,6 +323,10 @@ mod tests {
         assert!(Fit2dParams::default().validate().is_ok());
         let p = Fit1dParams { camera_height_m: f64::NAN, ..Default::default() };
         assert!(p.validate().is_err());
+        let peaks = PeakParams { close_distance_px_at_1024: 0.0, ..Default::default() };
+        assert!(Fit1dParams { peaks, ..Default::default() }.validate().is_err());
+        let peaks = PeakParams { close_min_prominence: f32::NAN, ..Default::default() };
+        assert!(Fit1dParams { peaks, ..Default::default() }.validate().is_err());
         let p = Fit2dParams { log_floor: 0.0, ..Default::default() };
         assert!(p.validate().is_err());
     }

@@ -42,26 +42,81 @@ pub fn min_peak_distance(width: usize) -> usize {
 /// prominence is below `min_prominence` are dropped. Non-finite values are
 /// treated as the lowest possible value.
 pub fn find_peaks(signal: &[f32], min_distance: usize, min_prominence: f32) -> Vec<Peak> {
+    find_peaks_with_close(signal, min_distance, min_prominence, min_distance, min_prominence)
+}
+
+/// The peaks of [`find_peaks`] at `min_distance`, plus the peaks more than
+/// `close_distance` columns (circularly) from every other one whose
+/// prominence reaches `close_min_prominence` (corners closer than
+/// `min_distance`), sorted by column. Of two such close peaks too near each
+/// other the higher one stays. With `close_distance >= min_distance` this is
+/// [`find_peaks`].
+pub fn find_peaks_with_close(
+    signal: &[f32],
+    min_distance: usize,
+    min_prominence: f32,
+    close_distance: usize,
+    close_min_prominence: f32,
+) -> Vec<Peak> {
+    let order = by_value(signal);
     let w = signal.len();
-    if w == 0 {
-        return Vec::new();
+    let global_min = global_min(signal);
+    let mut peaks: Vec<Peak> = suppress(&order, min_distance)
+        .into_iter()
+        .map(|c| Peak { column: c, value: val(signal, c), prominence: prominence(signal, c, global_min) })
+        .filter(|p| p.prominence >= min_prominence)
+        .collect();
+    if close_distance < min_distance {
+        let far = |a: usize, b: usize| {
+            let d = a.abs_diff(b);
+            d.min(w - d) > close_distance
+        };
+        let threshold = close_min_prominence.max(min_prominence);
+        // Highest first, as the suppression keeps them.
+        for c in suppress(&order, close_distance) {
+            if peaks.iter().all(|p| far(p.column, c)) && prominence_reaches(signal, c, threshold, global_min) {
+                peaks.push(Peak { column: c, value: val(signal, c), prominence: prominence(signal, c, global_min) });
+            }
+        }
     }
-    let val = |i: usize| if signal[i].is_finite() { signal[i] } else { f32::MIN };
-    // Columns by decreasing value, ties by increasing column: one integer key per column (the value's bits
-    // mapped to an order-preserving unsigned integer, inverted, above the column), sorted as plain integers.
-    let mut order: Vec<u64> = (0..w)
+    peaks.sort_by_key(|p| p.column);
+    peaks
+}
+
+/// The value of column `i`, non-finite values as the lowest possible one.
+#[inline]
+fn val(signal: &[f32], i: usize) -> f32 {
+    if signal[i].is_finite() { signal[i] } else { f32::MIN }
+}
+
+fn global_min(signal: &[f32]) -> f32 {
+    (0..signal.len()).map(|i| val(signal, i)).fold(f32::MAX, f32::min)
+}
+
+/// The columns of `signal` by descending value, ties by ascending column: one integer key per column (the
+/// value's bits mapped to an order-preserving unsigned integer, inverted, above the column), sorted as plain
+/// integers.
+fn by_value(signal: &[f32]) -> Vec<usize> {
+    let mut keys: Vec<u64> = (0..signal.len())
         .map(|i| {
-            let bits = val(i).to_bits();
+            let bits = val(signal, i).to_bits();
             let ordered = if bits >> 31 == 1 { !bits } else { bits | 0x8000_0000 };
             (u64::from(!ordered) << 32) | i as u64
         })
         .collect();
-    order.sort_unstable();
+    keys.sort_unstable();
+    keys.into_iter().map(|key| (key & 0xffff_ffff) as usize).collect()
+}
+
+/// Greedy non-maximum suppression of the circular columns `order` (all of
+/// them, highest first): each column not within `min_distance` of a kept one
+/// is kept, in that order.
+fn suppress(order: &[usize], min_distance: usize) -> Vec<usize> {
+    let w = order.len();
     let mut taken = vec![false; w];
     let mut keep = Vec::new();
     let r = min_distance.min(w / 2);
-    for &key in &order {
-        let i = (key & 0xffff_ffff) as usize;
+    for &i in order {
         if taken[i] {
             continue;
         }
@@ -72,21 +127,45 @@ pub fn find_peaks(signal: &[f32], min_distance: usize, min_prominence: f32) -> V
             taken[if i >= d { i - d } else { i + w - d }] = true;
         }
     }
-    let global_min = (0..w).map(val).fold(f32::MAX, f32::min);
-    let mut peaks: Vec<Peak> = keep
-        .into_iter()
-        .map(|c| Peak { column: c, value: val(c), prominence: prominence(signal, c, global_min) })
-        .filter(|p| p.prominence >= min_prominence)
-        .collect();
-    peaks.sort_by_key(|p| p.column);
-    peaks
+    keep
+}
+
+/// Whether the prominence of column `c` reaches `threshold`, walking each
+/// side only until the signal has dipped `threshold` below the peak or risen
+/// above it: the same answer as comparing [`prominence`] (with the signal's
+/// minimum `global_min`), in a step or two for the many slope and valley
+/// columns a short suppression distance keeps.
+fn prominence_reaches(signal: &[f32], c: usize, threshold: f32, global_min: f32) -> bool {
+    if threshold <= 0.0 {
+        return true;
+    }
+    let w = signal.len();
+    let top = val(signal, c);
+    // No prominence exceeds the height above the minimum, and a higher neighbour ends a walk at once.
+    if top - global_min < threshold || val(signal, (c + 1) % w) > top || val(signal, (c + w - 1) % w) > top {
+        return false;
+    }
+    let dips = |forward: bool| {
+        let mut i = c;
+        for _ in 1..w {
+            i = if forward { (i + 1) % w } else { (i + w - 1) % w };
+            let v = val(signal, i);
+            if v > top {
+                return false;
+            }
+            if top - v >= threshold {
+                return true;
+            }
+        }
+        false
+    };
+    dips(false) && dips(true)
 }
 
 /// Prominence of the value at column `c` of the circular `signal`.
 fn prominence(signal: &[f32], c: usize, global_min: f32) -> f32 {
     let w = signal.len();
-    let val = |i: usize| if signal[i].is_finite() { signal[i] } else { f32::MIN };
-    let top = val(c);
+    let top = val(signal, c);
     let walk = |forward: bool| -> Option<f32> {
         let mut lowest = top;
         let mut i = c;
@@ -98,7 +177,7 @@ fn prominence(signal: &[f32], c: usize, global_min: f32) -> f32 {
             } else {
                 i - 1
             };
-            let v = val(i);
+            let v = val(signal, i);
             if v > top {
                 return Some(lowest);
             }
@@ -137,6 +216,33 @@ mod tests {
         assert!((second.prominence - 0.4).abs() < 0.05, "{second:?}");
         let first = p.iter().find(|p| p.column == 10).unwrap();
         assert!((first.prominence - 1.0).abs() < 1e-6);
+    }
+
+    /// HorizonNet's `0.96^d` corner target of corners `(column, height)`, circular.
+    fn target(corners: &[(usize, f32)], w: usize) -> Vec<f32> {
+        (0..w)
+            .map(|i| {
+                let d = |c: usize| c.abs_diff(i).min(w - c.abs_diff(i)) as i32;
+                corners.iter().map(|&(c, h)| h * 0.96f32.powi(d(c))).fold(0.0, f32::max)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn close_corners_need_prominence() {
+        // Corners 12 columns apart (the second a little lower, so that it has a higher neighbour) and one far away.
+        let s = target(&[(100, 1.0), (112, 0.95), (400, 1.0)], 512);
+        let cols = |p: Vec<Peak>| p.iter().map(|p| p.column).collect::<Vec<_>>();
+        assert_eq!(cols(find_peaks(&s, 20, 0.03)), vec![100, 400]);
+        let close = find_peaks_with_close(&s, 20, 0.03, 3, 0.15);
+        assert_eq!(cols(close.clone()), vec![100, 112, 400]);
+        assert!(close[1].prominence > 0.15 && close[1].prominence < 0.25, "{close:?}");
+        assert_eq!(cols(find_peaks_with_close(&s, 20, 0.03, 3, 0.25)), vec![100, 400]);
+        // A close distance at or above the minimum distance changes nothing.
+        assert_eq!(find_peaks_with_close(&s, 20, 0.03, 20, 0.0), find_peaks(&s, 20, 0.03));
+        // Candidates stay more than the close distance apart.
+        let s = target(&[(100, 1.0), (103, 0.99)], 256);
+        assert_eq!(cols(find_peaks_with_close(&s, 20, 0.01, 3, 0.01)), vec![100]);
     }
 
     #[test]
@@ -197,6 +303,16 @@ mod tests {
             keep.sort_unstable();
             let got: Vec<usize> = find_peaks(&v, r, f32::MIN).iter().map(|p| p.column).collect();
             prop_assert_eq!(got, keep);
+        }
+
+        #[test]
+        fn early_exit_prominence_test_agrees(
+            v in proptest::collection::vec(0.0f32..1.0, 16..100), c in 0usize..16, threshold in 0.0f32..0.5,
+            zero in proptest::bool::ANY
+        ) {
+            let threshold = if zero { 0.0 } else { threshold };
+            let g = global_min(&v);
+            prop_assert_eq!(prominence_reaches(&v, c, threshold, g), prominence(&v, c, g) >= threshold);
         }
     }
 }

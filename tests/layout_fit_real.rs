@@ -104,8 +104,9 @@ fn fit_1d_matterportlayout_clean() {
     let s = score_1d(&files, |_| Noise::clean(), |_| true);
     s.report("1D clean MatterportLayout");
     assert!(s.failures.is_empty());
-    // HorizonNet's post-processing reaches 96.6 on these signals.
-    assert!(s.mean() >= 96.6, "mean 3D IoU {:.2} < 96.6", s.mean());
+    // The target (HorizonNet's post-processing reaches 96.6 on these signals); the CI subset of every
+    // fifth room and the whole set (`PARSE3D_FULL_EVAL=1`) both have to reach it.
+    assert!(s.mean() >= 98.0, "mean 3D IoU {:.2} < 98", s.mean());
 }
 
 #[test]

@@ -146,11 +146,37 @@ pub fn decode_rgb8(bytes: &[u8], path: &Path) -> Result<Image<u8>, CoreError> {
     if bytes.is_empty() {
         return Err(CoreError::format(path, "image", "the file is empty"));
     }
-    let img = image::load_from_memory(bytes)
-        .map_err(|e| CoreError::format(path, "PNG or JPEG image", e.to_string()))?
-        .into_rgb8();
+    let img = decode(bytes, path, "PNG or JPEG image")?.into_rgb8();
     let (w, h) = (img.width() as usize, img.height() as usize);
     Image::from_vec(w, h, 3, img.into_raw())
+}
+
+/// The most pixels an image file may have (2^28, e.g. 16384 x 16384): larger ones are refused from their header,
+/// before any pixel memory is allocated.
+pub const MAX_IMAGE_PIXELS: u64 = 1 << 28;
+
+/// Decodes PNG or JPEG `bytes` after checking the size their header claims against [`MAX_IMAGE_PIXELS`], so a
+/// hostile header cannot make the decoder allocate gigabytes; `format` names the expected file in errors.
+fn decode(bytes: &[u8], path: &Path, format: &'static str) -> Result<image::DynamicImage, CoreError> {
+    let reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| CoreError::format(path, format, e.to_string()))?;
+    let (w, h) = reader.into_dimensions().map_err(|e| CoreError::format(path, format, e.to_string()))?;
+    if u64::from(w) * u64::from(h) > MAX_IMAGE_PIXELS {
+        return Err(CoreError::format(
+            path,
+            format,
+            format!("its header claims {w}x{h} pixels, more than the {MAX_IMAGE_PIXELS} parse3d decodes; downscale it"),
+        ));
+    }
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| CoreError::format(path, format, e.to_string()))?;
+    // Room for the widest decode (16-bit RGBA) of the largest accepted image.
+    let mut limits = image::Limits::default();
+    limits.max_alloc = Some(8 * MAX_IMAGE_PIXELS);
+    reader.limits(limits);
+    reader.decode().map_err(|e| CoreError::format(path, format, e.to_string()))
 }
 
 /// Writes a 1-, 3- or 4-channel 8-bit image as PNG, atomically.
@@ -224,8 +250,7 @@ pub fn load_gray16(path: &Path) -> Result<Image<u16>, CoreError> {
     if bytes.is_empty() {
         return Err(CoreError::format(path, "image", "the file is empty"));
     }
-    let img =
-        image::load_from_memory(&bytes).map_err(|e| CoreError::format(path, "PNG image", e.to_string()))?.into_luma16();
+    let img = decode(&bytes, path, "PNG image")?.into_luma16();
     let (w, h) = (img.width() as usize, img.height() as usize);
     Image::from_vec(w, h, 1, img.into_raw())
 }

@@ -71,10 +71,11 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<NpyArray, CoreError> {
         .filter(|s| !s.is_empty())
         .map(|s| s.parse::<usize>().map_err(|_| bad("malformed shape")))
         .collect::<Result<_, _>>()?;
-    let n: usize = shape.iter().product();
     let body = &bytes[hstart + hlen..];
-    if body.len() != n * elem {
-        return Err(bad(&format!("expected {} data bytes for shape {shape:?}, found {}", n * elem, body.len())));
+    let needed = shape.iter().try_fold(elem, |acc: usize, &d| acc.checked_mul(d));
+    if needed != Some(body.len()) {
+        let needed = needed.map_or_else(|| "more than 2^64".to_string(), |b| b.to_string());
+        return Err(bad(&format!("expected {needed} data bytes for shape {shape:?}, found {}", body.len())));
     }
     let data = if elem == 4 {
         body.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()

@@ -215,7 +215,7 @@ pub fn read_ply(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
         }
         let mut vals = [0.0f64; 8];
         for r in 0..el.count {
-            let truncated = || bad(format!("truncated: {} {} record {r} of {} is cut off", el.name, r, el.count));
+            let truncated = || bad(format!("truncated: {} record {r} of {} is cut off", el.name, el.count));
             for (k, prop) in el.props.iter().enumerate() {
                 match prop {
                     Property::Scalar { ty, .. } => {

@@ -4,8 +4,10 @@
 //! | file | content |
 //! |---|---|
 //! | `aligned.png` | the panorama the network saw, at its original size (aligned unless `--no-align`) |
-//! | `align.json` | when alignment ran: the rotation `aligned_from_input` (3x3 row-major), the vanishing points, counts and timings (`parse3d_pano::align::Alignment::to_json`) |
+//! | `align.json` | when alignment ran: the rotations `aligned_from_input` and `level_from_input` (3x3 row-major), the vanishing points, counts and timings (`parse3d_pano::align::Alignment::to_json`) |
 //! | `layout.json` | the fitted room: parse3d's layout JSON (`parse3d_layout::formats::layout_json`), HorizonNet's `z0`/`z1`/`uv` with `uv` referring to `aligned.png`, plus the metric geometry |
+//! | `layout_level.json` | the same room in the level frame of the input panorama (`CONVENTIONS.md`, "Level frame"; [`level_layout`]): the frame layout labels are made in. Without alignment it equals `layout.json` |
+//! | `level.png` | when alignment ran and the input was tilted by more than [`LEVEL_PNG_MIN_TILT_DEG`]: the levelled panorama, which `layout_level.json`'s `uv` refer to (otherwise they refer to the input) |
 //! | `layout.glb` | the fitted room as a mesh textured with `aligned.png` (`parse3d_layout::Layout::save_glb`) |
 //! | `overlay.png` | the fitted room's boundaries drawn on `aligned.png` (`parse3d_layout::overlay`) |
 //! | `raw/<output>.npy` | with `save_raw`: each model output exactly as the model returned it (unmirrored run) |
@@ -18,11 +20,54 @@ use std::path::Path;
 use parse3d_core::CoreError;
 use parse3d_core::image::save_png;
 use parse3d_core::npy::write_npy;
+use parse3d_core::Image;
+use nalgebra::Rotation3;
+use parse3d_layout::Layout;
 use parse3d_layout::formats::layout_json;
 use parse3d_layout::overlay::{OverlayStyle, save_overlay};
+use parse3d_pano::align::Alignment;
+use parse3d_pano::level;
+use parse3d_pano::rotate::rotate;
 
 use crate::InferError;
 use crate::pipeline::PanoResult;
+
+/// The tilt above which `level.png` is written, degrees: below it the level
+/// panorama is the input to within a fraction of a pixel.
+pub const LEVEL_PNG_MIN_TILT_DEG: f64 = 0.1;
+
+/// The fitted room of `result` in the level frame of its input panorama
+/// (`CONVENTIONS.md`, "Level frame"): the aligned layout turned about the
+/// vertical by `−yaw` ([`level::yaw_from_level_rad`]), since the aligned frame
+/// is the level one turned by a pure yaw. Without alignment the layout as it
+/// was fitted; `None` when no room was fitted.
+pub fn level_layout(result: &PanoResult) -> Option<Layout> {
+    let fit = result.fit.as_ref()?;
+    Some(match &result.alignment {
+        Some(a) => layout_in_level_frame(&fit.layout, &a.aligned_from_input),
+        None => fit.layout.clone(),
+    })
+}
+
+/// A layout of the aligned frame of `aligned_from_input` in the level frame:
+/// turned about `z` by `−yaw` ([`level::yaw_from_level_rad`]).
+pub fn layout_in_level_frame(aligned: &Layout, aligned_from_input: &Rotation3<f64>) -> Layout {
+    aligned.rotated_about_z(-level::yaw_from_level_rad(aligned_from_input))
+}
+
+/// The levelled panorama of an alignment: its aligned image turned back by
+/// the yaw between the frames (a pure yaw, so the rows stay as they are);
+/// `None` when the input's tilt is at most [`LEVEL_PNG_MIN_TILT_DEG`].
+///
+/// # Errors
+/// [`InferError::Pano`] when the aligned image is not an equirectangular panorama.
+pub fn level_image(alignment: &Alignment) -> Result<Option<Image<u8>>, InferError> {
+    if level::tilt_rad(&alignment.aligned_from_input).to_degrees() <= LEVEL_PNG_MIN_TILT_DEG {
+        return Ok(None);
+    }
+    let level_from_aligned = level::aligned_from_level(&alignment.aligned_from_input).inverse();
+    Ok(Some(rotate(&alignment.image, &level_from_aligned)?))
+}
 
 /// Fails unless a file can be created in `dir` (checked up front so a batch
 /// does not run the network on every image only to fail writing).
@@ -51,8 +96,13 @@ pub fn write_result(dir: &Path, input: &Path, result: &PanoResult, save_raw: boo
     if let Some(alignment) = &result.alignment {
         alignment.write_json(&dir.join("align.json"), &input.display().to_string(), &[])?;
     }
-    if let Some(fit) = &result.fit {
-        layout_json::write(&dir.join("layout.json"), &fit.layout, result.aligned.width(), result.aligned.height())?;
+    if let Some(level_png) = result.alignment.as_ref().map(level_image).transpose()?.flatten() {
+        save_png(&level_png, &dir.join("level.png"))?;
+    }
+    if let (Some(fit), Some(level)) = (&result.fit, level_layout(result)) {
+        let (w, h) = (result.aligned.width(), result.aligned.height());
+        layout_json::write(&dir.join("layout.json"), &fit.layout, w, h)?;
+        layout_json::write(&dir.join("layout_level.json"), &level, w, h)?;
         fit.layout.save_glb(&dir.join("layout.glb"), Some(&result.aligned))?;
         save_overlay(&dir.join("overlay.png"), &result.aligned, &fit.layout, &OverlayStyle::default())?;
     }
@@ -78,20 +128,4 @@ pub fn safe_file_name(name: &str) -> String {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn safe_names() {
-        assert_eq!(safe_file_name("a/b:c"), "a_b_c");
-        assert_eq!(safe_file_name(".."), "output");
-        assert_eq!(safe_file_name("1087"), "1087");
-    }
-
-    #[test]
-    fn unwritable_folder_is_reported() {
-        assert!(check_writable(Path::new("/nonexistent-parse3d-dir")).is_err());
-        let d = tempfile::tempdir().unwrap();
-        assert!(check_writable(d.path()).is_ok());
-    }
-}
+mod tests;

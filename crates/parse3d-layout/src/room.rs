@@ -138,6 +138,21 @@ impl Layout {
         polygon::is_simple(&self.floor_xy_m)
     }
 
+    /// The room turned about the vertical through the camera by `angle_rad`
+    /// (counter-clockwise seen from above): every corner `p` becomes
+    /// `Rz(angle_rad) · p`, heights unchanged. In the panorama this shifts
+    /// every corner's column by `−angle_rad` of longitude and keeps its row
+    /// (`CONVENTIONS.md`, "Level frame"), so a layout in the aligned frame
+    /// is turned into the level frame by `rotated_about_z(−yaw)`.
+    #[must_use]
+    pub fn rotated_about_z(&self, angle_rad: f64) -> Self {
+        let (s, c) = angle_rad.sin_cos();
+        Self {
+            floor_xy_m: self.floor_xy_m.iter().map(|p| [c * p[0] - s * p[1], s * p[0] + c * p[1]]).collect(),
+            ..*self
+        }
+    }
+
     /// Whether every pair of consecutive walls is perpendicular within
     /// `tolerance_rad`. Zero-length walls fail the check.
     pub fn is_manhattan(&self, tolerance_rad: f64) -> bool {
@@ -202,6 +217,35 @@ mod tests {
         assert!(Layout::new(vec![[0.0, 0.0], [1.0, f64::NAN], [1.0, 1.0]], 1.6, 1.0).is_err());
         assert!(matches!(Layout::new(l_room().floor_xy_m, -1.0, 1.0), Err(LayoutError::Heights(_))));
         assert!(matches!(Layout::new(l_room().floor_xy_m, 1.6, f64::INFINITY), Err(LayoutError::Heights(_))));
+    }
+
+    #[test]
+    fn turning_about_z_shifts_columns_and_keeps_rows() {
+        // The L room moved so the camera is inside it, off every corner.
+        let r = Layout::new(vec![[-2.0, -1.0], [2.0, -1.0], [2.0, 1.0], [0.0, 1.0], [0.0, 3.0], [-2.0, 3.0]], 1.5, 1.0)
+            .unwrap();
+        let (w, h) = (1024usize, 512usize);
+        let angle = 0.3;
+        let turned = r.rotated_about_z(angle);
+        assert!((turned.floor_area_m2() - r.floor_area_m2()).abs() < 1e-9);
+        assert_eq!((turned.camera_height_m, turned.ceiling_z_m), (r.camera_height_m, r.ceiling_z_m));
+        let a = r.to_corners(w, h).unwrap();
+        let b = turned.to_corners(w, h).unwrap();
+        assert_eq!(a.len(), b.len());
+        // A turn by +angle about z moves longitudes by -angle: columns shift left by angle/2π of the width.
+        let shift = -angle / std::f64::consts::TAU * w as f64;
+        let mut bs: Vec<_> = b.iter().map(|c| (c[0], c[1])).collect();
+        for c in &a {
+            let want = (c[0] + shift).rem_euclid(w as f64);
+            let k = bs
+                .iter()
+                .position(|d| {
+                    let du = (d.0 - want).rem_euclid(w as f64);
+                    du.min(w as f64 - du) < 1e-6 && (d.1 - c[1]).abs() < 1e-6
+                })
+                .unwrap_or_else(|| panic!("corner {c:?} not found shifted in {b:?}"));
+            bs.swap_remove(k);
+        }
     }
 
     proptest! {

@@ -28,6 +28,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3};
 use parse3d_core::{CoreError, Image};
 
 use crate::PanoError;
+use crate::level;
 use crate::lines::{LineParams, LineSegment, detect_segments};
 use crate::rotate::rotate;
 use crate::vanishing::{VanishingParams, manhattan_directions};
@@ -123,8 +124,11 @@ pub fn align(img: &Image<u8>, params: &AlignParams) -> Result<Alignment, PanoErr
 }
 
 impl Alignment {
-    /// The alignment as a JSON document: `"rotation"` (`aligned_from_input`,
-    /// 3x3 row-major, `CONVENTIONS.md`, "Transforms"), `"vanishing_points"`
+    /// The alignment as a JSON document: `"aligned_from_input"` (3x3
+    /// row-major, `CONVENTIONS.md`, "Transforms"; also under its older key
+    /// `"rotation"`), `"level_from_input"` ([`level::level_from_input`], same
+    /// layout), `"tilt_deg"` and `"yaw_from_level_deg"` (the angle of
+    /// `aligned_from_level` about `+z`, `CONVENTIONS.md`, "Level frame"), `"vanishing_points"`
     /// (as [`Alignment::vanishing_points`]), the panorama size, the segment and
     /// inlier counts, the residual and `"timings_s"`: the stages of
     /// [`AlignTimings`] followed by `extra_timings_s` (e.g. a line map or the
@@ -148,8 +152,8 @@ impl Alignment {
     /// assert_eq!(doc["timings_s"]["total"], 0.5);
     /// ```
     pub fn to_json(&self, input: &str, extra_timings_s: &[(&str, f64)]) -> serde_json::Value {
-        let m = self.aligned_from_input.matrix();
-        let rotation: Vec<[f64; 3]> = (0..3).map(|r| [m[(r, 0)], m[(r, 1)], m[(r, 2)]]).collect();
+        let rotation = rows_of(&self.aligned_from_input);
+        let level = rows_of(&level::level_from_input(&self.aligned_from_input));
         let mut timings = serde_json::Map::new();
         timings.insert("lines".into(), self.timings.lines_s.into());
         timings.insert("vanishing".into(), self.timings.vanishing_s.into());
@@ -161,8 +165,13 @@ impl Alignment {
             "input": input,
             "width": self.image.width(),
             "height": self.image.height(),
+            "aligned_from_input": rotation,
             "rotation": rotation,
             "rotation_convention": "aligned_from_input, row-major: aligned ray = R * input ray",
+            "level_from_input": level,
+            "level_convention": "level_from_input, row-major: the smallest rotation taking the input's up direction to +z (yaw kept)",
+            "tilt_deg": level::tilt_rad(&self.aligned_from_input).to_degrees(),
+            "yaw_from_level_deg": level::yaw_from_level_rad(&self.aligned_from_input).to_degrees(),
             "vanishing_points": self.vanishing_points,
             "vanishing_points_convention": "unit vectors in the input frame: vertical (up), then the directions mapped to +x and +y",
             "rotation_angle_deg": self.aligned_from_input.angle().to_degrees(),
@@ -185,6 +194,12 @@ impl Alignment {
         parse3d_core::io::write_atomic(path, &text)?;
         Ok(())
     }
+}
+
+/// The rows of a rotation matrix (row-major, as the JSON records write it).
+fn rows_of(r: &Rotation3<f64>) -> Vec<[f64; 3]> {
+    let m = r.matrix();
+    (0..3).map(|i| [m[(i, 0)], m[(i, 1)], m[(i, 2)]]).collect()
 }
 
 /// The rotation closest to the identity that maps `directions[0]` (the
@@ -265,6 +280,9 @@ mod tests {
             for j in 0..3 {
                 // serde_json's default float parsing may differ in the last ulp.
                 assert!((doc["rotation"][i][j].as_f64().unwrap() - r.matrix()[(i, j)]).abs() < 1e-14);
+                assert_eq!(doc["aligned_from_input"][i][j], doc["rotation"][i][j]);
+                let l = level::level_from_input(&r);
+                assert!((doc["level_from_input"][i][j].as_f64().unwrap() - l.matrix()[(i, j)]).abs() < 1e-14);
                 assert!((doc["vanishing_points"][i][j].as_f64().unwrap() - vps[i][j]).abs() < 1e-14);
             }
         }

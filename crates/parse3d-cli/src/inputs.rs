@@ -92,6 +92,24 @@ pub fn output_names(inputs: &[PathBuf]) -> Vec<String> {
         .collect()
 }
 
+/// One line for each input whose output folder is not its stem (a stem that
+/// an earlier input has): which input goes where, and which input holds the
+/// plain stem, so a user can tell `x/` from `x-2/`.
+pub fn renamed_notes(inputs: &[PathBuf], names: &[String], output: &Path) -> Vec<String> {
+    let mut first = HashMap::<String, &Path>::new();
+    let mut notes = Vec::new();
+    for (p, name) in inputs.iter().zip(names) {
+        let stem = p.file_stem().map_or_else(|| "image".into(), |s| s.to_string_lossy().into_owned());
+        if *name == stem {
+            first.entry(stem).or_insert(p.as_path());
+            continue;
+        }
+        let holder = first.get(&stem).map_or_else(String::new, |q| format!(", {} -> {}", q.display(), output.join(&stem).display()));
+        notes.push(format!("{} -> {} (stem {stem} taken{holder})", p.display(), output.join(name).display()));
+    }
+    notes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,6 +141,9 @@ mod tests {
     fn output_names_are_unique() {
         let n = output_names(&[PathBuf::from("a/x.png"), PathBuf::from("b/x.jpg"), PathBuf::from("y.png")]);
         assert_eq!(n, vec!["x", "x-2", "y"]);
+        let inputs = [PathBuf::from("a/x.png"), PathBuf::from("b/x.jpg"), PathBuf::from("y.png")];
+        let notes = renamed_notes(&inputs, &n, Path::new("out"));
+        assert_eq!(notes, vec!["b/x.jpg -> out/x-2 (stem x taken, a/x.png -> out/x)".to_string()]);
     }
 
     #[test]

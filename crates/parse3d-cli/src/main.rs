@@ -2,7 +2,7 @@
 //!
 //! Each subcommand lives in its own module under `commands/`; this file only
 //! parses arguments and turns any error into one line on stderr and a
-//! non-zero exit status.
+//! non-zero exit status (`exit`: 1 failure, 2 usage, 3 a batch that partly failed).
 
 // The doc comments of the argument structs are clap's `--help` text, written for a terminal (`[W]`, `<stem>`),
 // not rustdoc markup.
@@ -10,6 +10,7 @@
 
 mod batch;
 mod commands;
+mod exit;
 mod inputs;
 
 use clap::Parser;
@@ -25,8 +26,8 @@ struct Cli {
 fn main() {
     let cli = Cli::parse();
     if let Err(err) = commands::run(cli.command) {
-        let msg = format!("{err:#}").replace('\n', " ");
+        let msg = exit::one_line(&err);
         eprintln!("parse3d: error: {msg}");
-        std::process::exit(1);
+        std::process::exit(exit::status_of(&err));
     }
 }

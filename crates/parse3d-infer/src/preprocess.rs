@@ -198,16 +198,17 @@ pub fn to_planar(images: &[&Image<f32>], out: &mut Vec<f32>) -> Result<usize, Co
 /// image (within one pixel), naming `what` in the error.
 ///
 /// # Errors
-/// [`CoreError::Shape`] when `width` is not
+/// [`CoreError::InvalidParameter`] when `width` is not
 /// `2 x height` within one pixel (or the image is empty); resize or
 /// re-project the image.
 pub fn check_equirect(what: &str, width: usize, height: usize) -> Result<(), CoreError> {
     if height == 0 || width.abs_diff(2 * height) > 1 {
-        return Err(CoreError::shape(
+        return Err(CoreError::invalid(
             what,
-            "an equirectangular panorama with width = 2 x height (e.g. 1024 x 512); resize or re-project it, or \
-             for a perspective photo use a perspective contract",
-            format!("{width} x {height}"),
+            format!(
+                "{width} x {height} is not an equirectangular panorama, which has width = 2 x height (e.g. \
+                 1024 x 512); resize or re-project it, or for a perspective photo use a perspective contract"
+            ),
         ));
     }
     Ok(())
@@ -271,7 +272,8 @@ mod tests {
         assert!(check_equirect("pano", 1024, 512).is_ok());
         assert!(check_equirect("pano", 1025, 512).is_ok());
         let e = check_equirect("pano", 640, 480).unwrap_err().to_string();
-        assert!(e.contains("640 x 480") && e.contains("width = 2 x height"), "{e}");
+        assert!(e.contains("640 x 480 is not an equirectangular") && e.contains("width = 2 x height"), "{e}");
+        assert!(!e.contains("expected shape"), "{e}");
     }
 
     proptest! {

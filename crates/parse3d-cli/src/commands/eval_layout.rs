@@ -1,25 +1,33 @@
 //! `parse3d eval-layout PRED GT`: the field's layout metrics of predicted
-//! corner files against ground truth (files or folders matched by stem; see
-//! `parse3d_layout::metrics::files`).
+//! corner files against ground truth (files or folders matched by stem, or the
+//! output folders of `parse3d layout`; see `parse3d_layout::metrics::files`).
 
 use std::path::PathBuf;
 
 use anyhow::bail;
 use indicatif::{ProgressBar, ProgressStyle};
 use parse3d_layout::metrics::MetricsSummary;
-use parse3d_layout::metrics::files::{evaluate_files, pair_files};
+use parse3d_layout::metrics::files::{ResultFrame, evaluate_files, pair_results};
 use parse3d_layout::metrics::report::{MetricsReport, ReportScores, SummaryReport};
 use rayon::prelude::*;
 use serde_json::json;
 
+use crate::exit::PartialFailure;
+
 /// Arguments of `parse3d eval-layout`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Predicted corners: a label_cor .txt or layout .json file (HorizonNet `uv`, PanoAnnotator, parse3d), or a folder of them.
+    /// Predicted corners: a label_cor .txt or layout .json file (HorizonNet `uv`, PanoAnnotator, parse3d), a folder
+    /// of them, or the output of `parse3d layout`: its folder DIR (DIR/<stem>/ per image) or one DIR/<stem>.
     pub pred: PathBuf,
     /// Ground-truth corners, in the same forms; folders are matched by file name up to the first '.'
     /// (so pano_x.panoannotator.json matches pano_x.txt).
     pub gt: PathBuf,
+    /// The frame the ground truth was labelled in, for `parse3d layout` output folders: level (the input
+    /// panorama levelled, yaw kept: scores layout_level.json) or aligned (labels made on aligned.png: scores
+    /// layout.json).
+    #[arg(long, value_enum, default_value_t = GtFrame::Level)]
+    pub gt_frame: GtFrame,
     /// Print one JSON object {"mean": {...}, "files": [...]} instead of text (IoUs and errors in percent).
     #[arg(long)]
     pub json: bool,
@@ -29,6 +37,24 @@ pub struct Args {
     /// Panorama height the corners refer to, pixels.
     #[arg(long, default_value_t = 512)]
     pub height: usize,
+}
+
+/// The frame of `--gt-frame`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum GtFrame {
+    /// The input panorama levelled, its yaw kept (`layout_level.json`).
+    Level,
+    /// The frame of `aligned.png` (`layout.json`).
+    Aligned,
+}
+
+impl From<GtFrame> for ResultFrame {
+    fn from(f: GtFrame) -> Self {
+        match f {
+            GtFrame::Level => Self::Level,
+            GtFrame::Aligned => Self::Aligned,
+        }
+    }
 }
 
 fn line(name: &str, s: &ReportScores) -> String {
@@ -41,7 +67,7 @@ fn line(name: &str, s: &ReportScores) -> String {
 
 /// Runs `parse3d eval-layout`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let pairing = pair_files(&args.pred, &args.gt)?;
+    let pairing = pair_results(&args.pred, &args.gt, args.gt_frame.into())?;
     if pairing.pairs.is_empty() {
         bail!("{} and {}: no prediction matches a ground-truth file by name", args.pred.display(), args.gt.display());
     }
@@ -112,8 +138,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             println!("{}", line(&label, &SummaryReport::from(s).scores));
         }
     }
+    if failures == results.len() {
+        bail!("none of the {failures} pairs could be evaluated");
+    }
     if failures > 0 {
-        bail!("{failures} of {} pairs could not be evaluated", results.len());
+        return Err(PartialFailure(format!("{failures} of {} pairs could not be evaluated", results.len())).into());
     }
     Ok(())
 }

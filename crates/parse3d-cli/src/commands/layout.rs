@@ -11,7 +11,8 @@ use parse3d_infer::{Overrides, SessionOptions, result_files};
 use parse3d_layout::fit_overrides::FitOverrides;
 
 use crate::batch::{Batch, FileOutcome, run_batch};
-use crate::inputs::collect_inputs;
+use crate::exit::{PartialFailure, input_error};
+use crate::inputs::{collect_inputs, output_names, renamed_notes};
 
 /// How to load a model and bind it to a contract (shared with `inspect`).
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -98,23 +99,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => pipeline::bundled_model()?,
     };
     let inputs = collect_inputs(&args.images)?;
+    let options = PipelineOptions { align: !args.no_align, flip_tta: args.flip_tta, ..PipelineOptions::default() }
+        .with_room(&FitOverrides::parse(&args.mode, args.camera_height_m)?)?;
+    let created = !args.output.exists();
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the output folder", args.output.display()))?;
     result_files::check_writable(&args.output)?;
-    let options = PipelineOptions { align: !args.no_align, flip_tta: args.flip_tta, ..PipelineOptions::default() }
-        .with_room(&FitOverrides::parse(&args.mode, args.camera_height_m)?)?;
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let workers = args.workers.unwrap_or(cores).clamp(1, inputs.len().max(1));
     let threads = args.model_args.threads.or(Some((cores / workers).max(1)));
+    for note in renamed_notes(&inputs, &output_names(&inputs), &args.output) {
+        eprintln!("parse3d: {note}");
+    }
 
     let bar = ProgressBar::new(inputs.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
+    let single = inputs.len() == 1;
     let progress = |o: &FileOutcome| {
-        if let Err(e) = &o.result {
-            bar.suspend(|| eprintln!("parse3d: {}: {e}", o.input.display()));
+        // A single input's error is the command's own, printed once by main.
+        if let (Err(e), false) = (&o.result, single) {
+            bar.suspend(|| eprintln!("parse3d: error: {}", input_error(&o.input, e)));
         }
         bar.set_message(o.name.clone());
         bar.inc(1);
@@ -128,17 +135,36 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         output: &args.output,
         save_raw: args.save_raw,
     };
-    let outcomes = run_batch(&batch, &inputs, &progress)?;
+    let outcomes = run_batch(&batch, &inputs, &progress);
     bar.finish_and_clear();
+    let outcomes = match outcomes {
+        Ok(o) => o,
+        Err(e) => {
+            remove_if_empty(&args.output, created);
+            return Err(e.into());
+        }
+    };
     let failed = outcomes.iter().filter(|o| o.result.is_err()).count();
-    eprintln!(
-        "parse3d: {} of {} images done, written to {}",
-        outcomes.len() - failed,
-        outcomes.len(),
-        args.output.display()
-    );
-    if failed > 0 {
-        bail!("{failed} of {} images failed (see the messages above)", outcomes.len());
+    let (n, out) = (outcomes.len(), args.output.display());
+    if failed == n {
+        remove_if_empty(&args.output, created);
+        if let [FileOutcome { input, result: Err(e), .. }] = outcomes.as_slice() {
+            bail!("{}", input_error(input, e));
+        }
+        bail!("all {n} images failed (see above); nothing written");
     }
+    if failed > 0 {
+        let msg = format!("{failed} of {n} images failed (see above); the other {} written to {out}", n - failed);
+        return Err(PartialFailure(msg).into());
+    }
+    eprintln!("parse3d: {n} of {n} images done, written to {out}");
     Ok(())
+}
+
+/// Removes the output folder when this run created it and left it empty.
+fn remove_if_empty(dir: &std::path::Path, created: bool) {
+    if created {
+        // Only an empty folder is removed; a failure leaves it as it is.
+        let _ = std::fs::remove_dir(dir);
+    }
 }

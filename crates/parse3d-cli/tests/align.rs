@@ -35,7 +35,7 @@ fn aligns_a_tilted_room_and_writes_all_outputs() {
     let input = dir.path().join("in.png");
     save_png(&room.image, &input).unwrap();
     let (out, lines, json) = (dir.path().join("out.png"), dir.path().join("lines.png"), dir.path().join("a.json"));
-    let res = parse3d(&["align", p(&input), "-o", p(&out), "--lines", p(&lines), "--json", p(&json)]);
+    let res = parse3d(&["align", p(&input), "-o", p(&out), "--lines", p(&lines), "--record", p(&json)]);
     assert!(res.status.success(), "{}", String::from_utf8_lossy(&res.stderr));
 
     let aligned = load_rgb8(&out).unwrap();
@@ -57,7 +57,19 @@ fn aligns_a_tilted_room_and_writes_all_outputs() {
     assert!((r * up - Vector3::z()).norm() < 1e-9);
     let true_up = room.level_from_input.inverse() * Vector3::z();
     assert!(up.dot(&true_up).acos().to_degrees() < 0.5);
+    // The record names the rotation by its documented key, and levels the input as the generator tilted it.
+    assert_eq!(doc["aligned_from_input"], doc["rotation"]);
+    let rows: Vec<Vec<f64>> = serde_json::from_value(doc["level_from_input"].clone()).unwrap();
+    let level = Matrix3::from_fn(|i, j| rows[i][j]);
+    let off = level * room.level_from_input.matrix().transpose();
+    assert!(((off.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees() < 0.5, "{level} vs {}", room.level_from_input);
+    assert!((doc["tilt_deg"].as_f64().unwrap() - room.tilt_rad.to_degrees()).abs() < 0.5, "{doc}");
     assert!(doc["segments"].as_u64().unwrap() > 20);
+    // --json is a flag: the same record on stdout.
+    let res = parse3d(&["align", p(&input), "-o", p(&out), "--json"]);
+    assert!(res.status.success(), "{}", String::from_utf8_lossy(&res.stderr));
+    let printed: serde_json::Value = serde_json::from_slice(&res.stdout).unwrap();
+    assert_eq!(printed["aligned_from_input"], doc["aligned_from_input"]);
 }
 
 #[test]

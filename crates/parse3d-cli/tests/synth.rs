@@ -30,7 +30,7 @@ fn writes_png_label_and_json_deterministically() {
             &out(&format!("{run}.png")),
             "--label",
             &out(&format!("{run}.txt")),
-            "--json",
+            "--truth",
             &out(&format!("{run}.json")),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -50,6 +50,12 @@ fn writes_png_label_and_json_deterministically() {
     assert_eq!(meta["walls"], 6);
     let tilt = meta["tilt_deg"].as_f64().unwrap();
     assert!((6.0..=8.0).contains(&tilt), "{tilt}");
+    // --json is a flag: the same ground truth on stdout.
+    let o = parse3d(&["synth-room", "--seed", "12", "--width", "128", "--walls", "6", "--tilt-deg", "8", "--min-tilt-deg",
+        "6", "-o", &out("c.png"), "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(printed, meta);
 }
 
 #[test]

@@ -7,6 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use parse3d_core::image::{load_rgb8, save_png};
 use parse3d_pano::align::{AlignParams, align};
+use parse3d_pano::level;
 use parse3d_pano::linemap::{LineMapParams, line_map};
 
 /// Arguments of `parse3d align`.
@@ -20,9 +21,13 @@ pub struct Args {
     /// Also write the 3-channel Manhattan line map of the aligned panorama (PNG).
     #[arg(long)]
     pub lines: Option<PathBuf>,
-    /// Also write the rotation, vanishing points and timings as JSON.
+    /// Also write the record (the rotations aligned_from_input and level_from_input, the vanishing points,
+    /// the timings) as a JSON file, as align.json of `parse3d layout`.
+    #[arg(long, value_name = "A.json")]
+    pub record: Option<PathBuf>,
+    /// Print the record as JSON on stdout (otherwise one line: the rotation angle and tilt).
     #[arg(long)]
-    pub json: Option<PathBuf>,
+    pub json: bool,
     /// Seed of the vanishing-point search (same seed, same result).
     #[arg(long)]
     pub seed: Option<u64>,
@@ -61,9 +66,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         line_map_s = t.elapsed().as_secs_f64();
         save_png(&map, p)?;
     }
-    if let Some(p) = &args.json {
-        let input = args.input.display().to_string();
-        result.write_json(p, &input, &[("line_map", line_map_s), ("total", t0.elapsed().as_secs_f64())])?;
+    let input = args.input.display().to_string();
+    let timings = [("line_map", line_map_s), ("total", t0.elapsed().as_secs_f64())];
+    if let Some(p) = &args.record {
+        result.write_json(p, &input, &timings)?;
+    }
+    if args.json {
+        println!("{}", result.to_json(&input, &timings));
+    } else {
+        println!(
+            "{}: turned by {:.2}° (tilt {:.2}°, yaw {:.2}° from level) -> {}",
+            input,
+            result.aligned_from_input.angle().to_degrees(),
+            level::tilt_rad(&result.aligned_from_input).to_degrees(),
+            level::yaw_from_level_rad(&result.aligned_from_input).to_degrees(),
+            args.output.display()
+        );
     }
     Ok(())
 }

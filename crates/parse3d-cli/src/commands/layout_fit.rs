@@ -9,6 +9,7 @@ use anyhow::{Context, bail};
 use parse3d_core::DEFAULT_CAMERA_HEIGHT_M;
 use parse3d_core::image::{load_rgb8, save_png};
 use parse3d_core::npy::read_npy;
+use parse3d_infer::contract::outputs::sigmoid;
 use parse3d_layout::fit::{check_1d_shapes, check_2d_shapes, fit_1d, fit_2d};
 use parse3d_layout::fit_overrides::FitOverrides;
 use parse3d_layout::formats::layout_json;
@@ -18,17 +19,22 @@ use parse3d_layout::perspective::{PerspectiveParams, RoomType, check_perspective
 /// Arguments of `parse3d layout-fit`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// HorizonNet boundary output `bon`, shape [2, W] (radians, positive downward).
+    /// HorizonNet boundary output `bon`, shape [2, W] or batched [1, 2, W] (radians, positive downward), e.g.
+    /// DIR/<stem>/boundary.npy of `parse3d layout --save-raw`.
     #[arg(long, requires = "cor", conflicts_with_all = ["edges", "corners"])]
     pub bon: Option<PathBuf>,
-    /// HorizonNet wall-wall probability `cor`, shape [W] or [1, W] (after the sigmoid).
+    /// HorizonNet wall-wall output `cor`, shape [W], [1, W] or [1, 1, W]: probabilities (as corner.npy of
+    /// `--save-raw`), or logits with --cor-logits (as the network emits them, raw/<output>.npy).
     #[arg(long, requires = "bon")]
     pub cor: Option<PathBuf>,
-    /// LayoutNet edge maps, shape [3, H, W]: wall-wall, ceiling-wall, floor-wall with --corners; ceiling-wall,
+    /// --cor holds logits (before the sigmoid), as HorizonNet's `cor` output; parse3d applies the sigmoid.
+    #[arg(long, requires = "cor")]
+    pub cor_logits: bool,
+    /// LayoutNet edge maps, shape [3, H, W] (or batched [1, 3, H, W]): wall-wall, ceiling-wall, floor-wall with --corners; ceiling-wall,
     /// wall-wall, floor-wall (the perspective head's order) with --keypoints.
     #[arg(long)]
     pub edges: Option<PathBuf>,
-    /// LayoutNet corner map, shape [1, H, W] or [H, W].
+    /// LayoutNet corner map, shape [1, H, W], [H, W] or batched [1, 1, H, W].
     #[arg(long, requires = "edges", conflicts_with = "keypoints")]
     pub corners: Option<PathBuf>,
     /// LayoutNet perspective keypoint maps, shape [8, H, W] (LSUN keypoint channels); fits an LSUN perspective
@@ -57,6 +63,18 @@ pub struct Args {
     /// --image, overlay.png; perspective.json and segmentation.png with --keypoints.
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print the result as one JSON object (walls, cuboid, yaw, heights, area, output folder) instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `shape` without a leading batch axis of 1 when it has one axis more than
+/// the unbatched `rank` (network outputs as saved, `[1, ...]`).
+fn unbatched(shape: &[usize], rank: usize) -> &[usize] {
+    match shape {
+        [1, rest @ ..] if shape.len() == rank + 1 => rest,
+        _ => shape,
+    }
 }
 
 /// Runs `parse3d layout-fit`.
@@ -69,15 +87,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let (fit, width, height) = match (&args.bon, &args.cor, &args.edges, &args.corners) {
         (Some(bon), Some(cor), None, None) => {
             let b = read_npy(bon)?;
-            let c = read_npy(cor)?;
-            let w = check_1d_shapes(&b.shape, &c.shape)
+            let mut c = read_npy(cor)?;
+            let w = check_1d_shapes(unbatched(&b.shape, 2), unbatched(&c.shape, 2))
                 .with_context(|| format!("{} and {}", bon.display(), cor.display()))?;
+            if args.cor_logits {
+                c.data.iter_mut().for_each(|v| *v = sigmoid(*v));
+            }
             (fit_1d(&b.data, &c.data, &room.fit_1d_params())?, w, w / 2)
         }
         (None, None, Some(edges), Some(corners)) => {
             let e = read_npy(edges)?;
             let k = read_npy(corners)?;
-            let (w, h) = check_2d_shapes(&e.shape, &k.shape)
+            let (w, h) = check_2d_shapes(unbatched(&e.shape, 3), unbatched(&k.shape, 3))
                 .with_context(|| format!("{} and {}", edges.display(), corners.display()))?;
             (fit_2d(&e.data, &k.data, w, h, &room.fit_2d_params())?, w, h)
         }
@@ -96,6 +117,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     fit.layout.save_glb(&args.output.join("layout.glb"), pano.as_ref())?;
     if let Some(overlay) = &overlay {
         save_png(overlay, &args.output.join("overlay.png"))?;
+    }
+    if args.json {
+        let v = serde_json::json!({
+            "walls": fit.layout.wall_count(),
+            "cuboid": fit.is_cuboid,
+            "yaw_deg": fit.yaw_rad.to_degrees(),
+            "camera_height_m": fit.layout.camera_height_m,
+            "ceiling_z_m": fit.layout.ceiling_z_m,
+            "floor_area_m2": fit.layout.floor_area_m2(),
+            "output": args.output.display().to_string(),
+        });
+        println!("{v}");
+        return Ok(());
     }
     println!(
         "{} walls ({}), yaw {:.2}°, ceiling {:.2} m above the camera, floor area {:.2} m² -> {}",
@@ -134,6 +168,11 @@ fn run_perspective(args: &Args) -> anyhow::Result<()> {
     let text = serde_json::to_string_pretty(&json)? + "\n";
     parse3d_core::io::write_atomic(&args.output.join("perspective.json"), text.as_bytes())?;
     save_png(&fit.segmentation, &args.output.join("segmentation.png"))?;
+    if args.json {
+        println!("{}", serde_json::json!({"room_type": json["room_type"], "room_type_score": fit.room_type_score,
+            "keypoints": fit.layout.keypoints_px.len(), "output": args.output.display().to_string()}));
+        return Ok(());
+    }
     println!(
         "LSUN room type {} (score {:.3}), {} keypoints -> {}",
         fit.layout.room_type,

@@ -48,9 +48,12 @@ pub struct Args {
     /// Also write the corners as a HorizonNet label_cor text file.
     #[arg(long)]
     pub label: Option<PathBuf>,
-    /// Also write the ground truth (heights, rotations, corners, furniture) as JSON.
+    /// Also write the ground truth (heights, rotations, corners, furniture) as a JSON file.
+    #[arg(long, value_name = "M.json")]
+    pub truth: Option<PathBuf>,
+    /// Print the ground truth as JSON on stdout instead of the one-line summary.
     #[arg(long)]
-    pub json: Option<PathBuf>,
+    pub json: bool,
 }
 
 /// Parses `N` or `MIN..MAX` (also `MIN..=MAX`).
@@ -82,8 +85,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(path) = &args.label {
         room.write_label_cor(path)?;
     }
-    if let Some(path) = &args.json {
+    if let Some(path) = &args.truth {
         room.write_json(path)?;
+    }
+    if args.json {
+        println!("{}", room.metadata_json());
+        return Ok(());
     }
     println!(
         "{}: {}x{}, {} walls, camera {:.2} m, ceiling {:.2} m, yaw {:.1}°, tilt {:.1}°",

@@ -36,7 +36,7 @@ fn recovers_a_translation_in_every_mode_as_json() {
     write_xyz(&s, &src);
     write_xyz(&d, &dst);
     let out_path = dir.path().join("aligned.ply");
-    for mode in ["point_to_point", "point_to_plane", "translation"] {
+    for mode in ["point-to-point", "point-to-plane", "translation"] {
         let out = parse3d(&[
             "icp",
             s.to_str().unwrap(),
@@ -108,4 +108,51 @@ fn kebab_case_modes_are_accepted_and_unknown_modes_listed() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("point_to_point") && err.contains("'nope'"), "{err}");
+}
+
+#[test]
+fn an_initial_pose_brings_a_far_cloud_in_and_fitness_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let dst = box_points(4000);
+    // The source is the target turned by 90° about z around the box centre (0.5, 0.35): from the identity ICP
+    // cannot find it. Truth: dst_from_src = [[0, 1, 0, 0.15], [-1, 0, 0, 0.85], [0, 0, 1, 0]].
+    let src: Vec<[f32; 3]> = dst.iter().map(|p| [0.5 - (p[1] - 0.35), 0.35 + (p[0] - 0.5), p[2]]).collect();
+    let (s, d) = (dir.path().join("src.xyz"), dir.path().join("dst.xyz"));
+    write_xyz(&s, &src);
+    write_xyz(&d, &dst);
+    let run = |init: Option<&std::path::Path>| {
+        let mut args = vec!["icp", s.to_str().unwrap(), d.to_str().unwrap(), "--max-distance", "0.05", "--json"];
+        if let Some(p) = init {
+            args.extend(["--init", p.to_str().unwrap()]);
+        }
+        let out = parse3d(&args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let truth = [[0.0, 1.0, 0.0, 0.15], [-1.0, 0.0, 0.0, 0.85], [0.0, 0.0, 1.0, 0.0]];
+    let off = |v: &serde_json::Value| -> f64 {
+        (0..3).flat_map(|i| (0..4).map(move |j| (i, j)))
+            .map(|(i, j)| (v["dst_from_src"][i][j].as_f64().unwrap() - truth[i][j]).abs())
+            .fold(0.0, f64::max)
+    };
+    let cold = run(None);
+    assert!(off(&cold) > 0.1, "{cold}");
+    // A pose 2 cm off the truth, as JSON rows, as the object icp --json prints, and as text.
+    let rows = "[[0,1,0,0.17],[-1,0,0,0.85],[0,0,1,0],[0,0,0,1]]";
+    let (j, o, t) = (dir.path().join("T.json"), dir.path().join("prev.json"), dir.path().join("T.txt"));
+    std::fs::write(&j, rows).unwrap();
+    std::fs::write(&o, format!("{{\"dst_from_src\": {rows}}}")).unwrap();
+    std::fs::write(&t, "0 1 0 0.17\n-1 0 0 0.85\n0 0 1 0\n0 0 0 1\n").unwrap();
+    for init in [&j, &o, &t] {
+        let warm = run(Some(init));
+        assert!(off(&warm) < 2e-3, "{}: {warm}", init.display());
+        let fitness = warm["fitness"].as_f64().unwrap();
+        assert!(fitness > 0.99 && fitness <= 1.0, "{warm}");
+        assert!(warm["rmse"].as_f64().unwrap() < 1e-3, "{warm}");
+    }
+    std::fs::write(&t, "1 0 0").unwrap();
+    let out = parse3d(&["icp", s.to_str().unwrap(), d.to_str().unwrap(), "--init", t.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("expected 16 numbers") && err.trim_end().lines().count() == 1, "{err}");
 }

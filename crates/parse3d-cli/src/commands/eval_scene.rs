@@ -13,6 +13,8 @@ use parse3d_scene::render::PinholeView;
 use parse3d_scene::rgbd::{DepthEncoding, read_depth};
 use serde_json::{Value, json};
 
+use crate::exit::{PartialFailure, input_error, one_line};
+
 /// Arguments of `parse3d eval-scene`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -145,7 +147,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for (pred, gt) in &jobs {
         match score(pred, gt, &args, &params) {
             Ok(s) => scored.push(s),
-            Err(e) if !single => eprintln!("parse3d: {}: {e:#}", gt.display()),
+            Err(e) if !single => eprintln!("parse3d: error: {}", input_error(gt, &one_line(&e))),
             Err(e) => return Err(e),
         }
     }
@@ -163,12 +165,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             mean["bbox"] = serde_json::to_value(b)?;
         }
         println!("{}", json!({"scenes": scenes, "mean": mean, "seconds_per_scene": per_scene_s}));
-        return Ok(());
+        return partial(scored.len(), jobs.len());
     }
     let title = if single { scored[0].name.clone() } else { format!("mean over {} scenes", scored.len()) };
     if let Some(m) = &mean_pred {
         table(&title, m, mean_bbox.as_ref());
     }
     println!("eval time: {per_scene_s:.2} s per scene");
+    partial(scored.len(), jobs.len())
+}
+
+/// [`PartialFailure`] when fewer than all `jobs` scenes were scored.
+fn partial(scored: usize, jobs: usize) -> anyhow::Result<()> {
+    if scored < jobs {
+        return Err(PartialFailure(format!("{} of {jobs} scenes could not be scored (see above)", jobs - scored)).into());
+    }
     Ok(())
 }

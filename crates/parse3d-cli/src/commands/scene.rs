@@ -19,6 +19,8 @@ use parse3d_scene::pipeline::output::{explained_fraction, write_scene};
 use parse3d_scene::pipeline::{SceneParams, parse_scene, read_regions, regions_from_labels};
 use parse3d_scene::rgbd::{self, DepthEncoding};
 
+use crate::exit::{PartialFailure, one_line};
+
 /// Arguments of `parse3d scene`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -75,31 +77,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let mut failed = 0;
+    let mut last_error = None;
     for f in &frames {
         let out = if single { args.output.clone() } else { args.output.join(&f.name) };
         match one_frame(f, encoding, &index, &params, &out) {
             Ok(line) => bar.suspend(|| println!("{line}")),
             Err(e) => {
                 failed += 1;
-                bar.suspend(|| eprintln!("parse3d: {}: {e:#}", f.name));
+                if !single {
+                    bar.suspend(|| eprintln!("parse3d: error: {}: {}", f.name, one_line(&e)));
+                }
+                last_error = Some(e);
             }
         }
         bar.set_message(f.name.clone());
         bar.inc(1);
     }
     bar.finish_and_clear();
-    if frames.len() > 1 {
-        eprintln!(
-            "parse3d: {} of {} frames done, written to {}",
-            frames.len() - failed,
-            frames.len(),
-            args.output.display()
-        );
+    let (n, out) = (frames.len(), args.output.display());
+    match last_error {
+        Some(e) if single => Err(e),
+        Some(_) if failed == n => bail!("all {n} frames failed (see above)"),
+        Some(_) => {
+            Err(PartialFailure(format!("{failed} of {n} frames failed (see above); the other {} written to {out}", n - failed))
+                .into())
+        }
+        None => {
+            if n > 1 {
+                eprintln!("parse3d: {n} of {n} frames done, written to {out}");
+            }
+            Ok(())
+        }
     }
-    if failed > 0 {
-        bail!("{failed} of {} frames failed (see the messages above)", frames.len());
-    }
-    Ok(())
 }
 
 /// Parses one frame and writes its folder; returns the summary line.

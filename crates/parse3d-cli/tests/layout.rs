@@ -94,8 +94,13 @@ fn layout_writes_each_image_folder_and_keeps_going_past_bad_files() {
         .output()
         .unwrap();
     let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "{err}");
+    // A batch that partly failed: status 3, one line for the bad file (its path once) and one summary.
+    assert_eq!(o.status.code(), Some(3), "{err}");
     assert!(err.contains("broken.png") && err.contains("1 of 2 images failed"), "{err}");
+    let bad_lines: Vec<&str> = err.lines().filter(|l| l.contains("broken.png")).collect();
+    assert_eq!(bad_lines.len(), 1, "{err}");
+    assert_eq!(bad_lines[0].matches("broken.png").count(), 1, "{err}");
+    assert_eq!(err.trim_end().lines().count(), 2, "{err}");
     let room = out.join("room");
     for f in ["aligned.png", "raw/bon.npy", "raw/cor.npy", "boundary.npy", "corner.npy"] {
         assert!(room.join(f).is_file(), "{f} missing; {err}");
@@ -106,6 +111,132 @@ fn layout_writes_each_image_folder_and_keeps_going_past_bad_files() {
     assert_eq!((aligned.width(), aligned.height()), (512, 256));
     assert!(!out.join("broken").join("aligned.png").exists());
     check_room_files(&room, false);
+    // Without alignment the level layout is the fitted one.
+    assert_eq!(std::fs::read(room.join("layout_level.json")).unwrap(), std::fs::read(room.join("layout.json")).unwrap());
+    assert!(!room.join("level.png").exists());
+}
+
+#[test]
+fn every_image_failing_leaves_no_folder_and_says_so_once() {
+    if !have_runtime() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("a.png"), dir.path().join("b.png"));
+    std::fs::write(&a, b"\x89PNG not really").unwrap();
+    write_pano(&b, 64, 48);
+    for (inputs, lines) in [(vec![&a], 1), (vec![&a, &b], 3)] {
+        let out = dir.path().join("out");
+        let o = bin().arg("layout").arg("--model").arg(fixture("layout1d.onnx")).args(&inputs).arg("-o").arg(&out).output().unwrap();
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(!err.contains("written to") && !out.exists(), "{err}");
+        // One line per failed image (and, for several, one summary).
+        assert_eq!(err.trim_end().lines().count(), lines, "{err}");
+        assert_eq!(err.matches("a.png").count(), 1, "{err}");
+        if lines == 3 {
+            assert!(err.contains("all 2 images failed"), "{err}");
+            // The size rule in words, not as a "shape".
+            assert!(err.contains("64 x 48 is not an equirectangular panorama") && !err.contains("expected shape"), "{err}");
+        }
+    }
+}
+
+#[test]
+fn a_missing_model_is_one_line_without_repeats() {
+    let dir = tempfile::tempdir().unwrap();
+    let pano = dir.path().join("p.png");
+    write_pano(&pano, 64, 32);
+    let mut cmd = bin();
+    cmd.arg("layout").arg("--model").arg(dir.path().join("nope.onnx")).arg(&pano).arg("-o").arg(dir.path().join("o"));
+    let o = cmd.output().unwrap();
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("nope.onnx") && err.matches("No such file or directory").count() == 1, "{err}");
+    assert!(!dir.path().join("o").exists(), "{err}");
+}
+
+#[test]
+fn duplicate_stems_say_which_input_went_where() {
+    if !have_runtime() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for sub in ["a", "b"] {
+        std::fs::create_dir_all(dir.path().join(sub)).unwrap();
+        write_pano(&dir.path().join(sub).join("x.png"), 512, 256);
+    }
+    let out = dir.path().join("out");
+    let o = bin()
+        .args(["layout", "--no-align", "--contract", "layout-1d", "--mode", "cuboid", "--model"])
+        .arg(fixture("horizonnet_export.onnx"))
+        .arg(dir.path().join("a/x.png"))
+        .arg(dir.path().join("b/x.png"))
+        .arg("-o")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = stderr(&o);
+    assert!(o.status.success(), "{err}");
+    let note = format!("{} -> {}", dir.path().join("b/x.png").display(), out.join("x-2").display());
+    assert!(err.contains(&note) && err.contains(&format!("{} -> {}", dir.path().join("a/x.png").display(), out.join("x").display())), "{err}");
+    assert!(out.join("x-2/layout.json").is_file() && out.join("x/layout.json").is_file());
+}
+
+/// The 3D IoU (percent) that `eval-layout PRED GT [extra]` reports.
+fn iou3d(pred: &Path, gt: &Path, extra: &[&str]) -> f64 {
+    let o = bin().arg("eval-layout").arg(pred).arg(gt).args(extra).arg("--json").output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    v["mean"]["iou3d"].as_f64().unwrap()
+}
+
+#[test]
+fn the_sample_scores_against_its_own_label_and_its_raw_outputs_refit_the_same_room() {
+    if !have_runtime() {
+        return;
+    }
+    let samples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/samples");
+    let gt = samples.join("room_label_cor.txt");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = bin().arg("layout").arg(samples.join("room.png")).arg("--save-raw").arg("-o").arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let room = out.join("room");
+    // The label is in the level frame: the output folder, the result folder and layout_level.json score alike.
+    let level = iou3d(&out, &gt, &[]);
+    assert!(level >= 90.0, "level-frame 3D IoU {level}");
+    assert_eq!(iou3d(&room, &gt, &[]), level);
+    assert_eq!(iou3d(&room.join("layout_level.json"), &gt, &[]), level);
+    // The aligned layout against the level label is another frame (the sample is yawed and tilted by 8°).
+    let aligned = iou3d(&out, &gt, &["--gt-frame", "aligned"]);
+    eprintln!("sample 3D IoU: level frame {level:.2}, layout.json against the level label {aligned:.2}");
+    assert!(aligned < level - 5.0, "aligned {aligned} vs level {level}");
+    assert!(room.join("level.png").is_file());
+    let align: serde_json::Value = serde_json::from_slice(&std::fs::read(room.join("align.json")).unwrap()).unwrap();
+    assert!(align["tilt_deg"].as_f64().unwrap() > 5.0 && align["level_from_input"].is_array(), "{align}");
+
+    // layout-fit on the --save-raw files gives layout.json again: checked outputs, and raw logits.
+    let fitted = std::fs::read_to_string(room.join("layout.json")).unwrap();
+    let want: serde_json::Value = serde_json::from_str(&fitted).unwrap();
+    for (bon, cor, extra) in [("boundary.npy", "corner.npy", None), ("raw/boundary.npy", "raw/corner.npy", Some("--cor-logits"))] {
+        let refit = dir.path().join("refit");
+        let o = bin()
+            .arg("layout-fit")
+            .arg("--bon")
+            .arg(room.join(bon))
+            .arg("--cor")
+            .arg(room.join(cor))
+            .args(extra)
+            .arg("-o")
+            .arg(&refit)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{bon}: {}", stderr(&o));
+        let got: serde_json::Value = serde_json::from_slice(&std::fs::read(refit.join("layout.json")).unwrap()).unwrap();
+        assert_eq!(got, want, "{bon}");
+    }
 }
 
 /// Checks `layout.glb` (glTF binary magic), `overlay.png` (decodes at the
@@ -123,7 +254,7 @@ fn check_room_files(room: &Path, aligned: bool) {
     assert_eq!(align.is_file(), aligned, "align.json presence");
     if aligned {
         let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&align).unwrap()).unwrap();
-        let rows = v["rotation"].as_array().expect("rotation array");
+        let rows = v["aligned_from_input"].as_array().expect("aligned_from_input array");
         assert_eq!(rows.len(), 3);
         let m: Vec<Vec<f64>> =
             rows.iter().map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()).collect();

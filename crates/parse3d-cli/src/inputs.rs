@@ -104,7 +104,9 @@ pub fn renamed_notes(inputs: &[PathBuf], names: &[String], output: &Path) -> Vec
             first.entry(stem).or_insert(p.as_path());
             continue;
         }
-        let holder = first.get(&stem).map_or_else(String::new, |q| format!(", {} -> {}", q.display(), output.join(&stem).display()));
+        let holder = first
+            .get(&stem)
+            .map_or_else(String::new, |q| format!(", {} -> {}", q.display(), output.join(&stem).display()));
         notes.push(format!("{} -> {} (stem {stem} taken{holder})", p.display(), output.join(name).display()));
     }
     notes

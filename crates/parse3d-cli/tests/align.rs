@@ -62,7 +62,11 @@ fn aligns_a_tilted_room_and_writes_all_outputs() {
     let rows: Vec<Vec<f64>> = serde_json::from_value(doc["level_from_input"].clone()).unwrap();
     let level = Matrix3::from_fn(|i, j| rows[i][j]);
     let off = level * room.level_from_input.matrix().transpose();
-    assert!(((off.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees() < 0.5, "{level} vs {}", room.level_from_input);
+    assert!(
+        ((off.trace() - 1.0) / 2.0).clamp(-1.0, 1.0).acos().to_degrees() < 0.5,
+        "{level} vs {}",
+        room.level_from_input
+    );
     assert!((doc["tilt_deg"].as_f64().unwrap() - room.tilt_rad.to_degrees()).abs() < 0.5, "{doc}");
     assert!(doc["segments"].as_u64().unwrap() > 20);
     // --json is a flag: the same record on stdout.

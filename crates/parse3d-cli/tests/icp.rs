@@ -131,7 +131,8 @@ fn an_initial_pose_brings_a_far_cloud_in_and_fitness_is_reported() {
     };
     let truth = [[0.0, 1.0, 0.0, 0.15], [-1.0, 0.0, 0.0, 0.85], [0.0, 0.0, 1.0, 0.0]];
     let off = |v: &serde_json::Value| -> f64 {
-        (0..3).flat_map(|i| (0..4).map(move |j| (i, j)))
+        (0..3)
+            .flat_map(|i| (0..4).map(move |j| (i, j)))
             .map(|(i, j)| (v["dst_from_src"][i][j].as_f64().unwrap() - truth[i][j]).abs())
             .fold(0.0, f64::max)
     };

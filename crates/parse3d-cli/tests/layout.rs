@@ -112,7 +112,10 @@ fn layout_writes_each_image_folder_and_keeps_going_past_bad_files() {
     assert!(!out.join("broken").join("aligned.png").exists());
     check_room_files(&room, false);
     // Without alignment the level layout is the fitted one.
-    assert_eq!(std::fs::read(room.join("layout_level.json")).unwrap(), std::fs::read(room.join("layout.json")).unwrap());
+    assert_eq!(
+        std::fs::read(room.join("layout_level.json")).unwrap(),
+        std::fs::read(room.join("layout.json")).unwrap()
+    );
     assert!(!room.join("level.png").exists());
 }
 
@@ -127,7 +130,15 @@ fn every_image_failing_leaves_no_folder_and_says_so_once() {
     write_pano(&b, 64, 48);
     for (inputs, lines) in [(vec![&a], 1), (vec![&a, &b], 3)] {
         let out = dir.path().join("out");
-        let o = bin().arg("layout").arg("--model").arg(fixture("layout1d.onnx")).args(&inputs).arg("-o").arg(&out).output().unwrap();
+        let o = bin()
+            .arg("layout")
+            .arg("--model")
+            .arg(fixture("layout1d.onnx"))
+            .args(&inputs)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
         let err = stderr(&o);
         assert_eq!(o.status.code(), Some(1), "{err}");
         assert!(!err.contains("written to") && !out.exists(), "{err}");
@@ -137,7 +148,10 @@ fn every_image_failing_leaves_no_folder_and_says_so_once() {
         if lines == 3 {
             assert!(err.contains("all 2 images failed"), "{err}");
             // The size rule in words, not as a "shape".
-            assert!(err.contains("64 x 48 is not an equirectangular panorama") && !err.contains("expected shape"), "{err}");
+            assert!(
+                err.contains("64 x 48 is not an equirectangular panorama") && !err.contains("expected shape"),
+                "{err}"
+            );
         }
     }
 }
@@ -180,7 +194,11 @@ fn duplicate_stems_say_which_input_went_where() {
     let err = stderr(&o);
     assert!(o.status.success(), "{err}");
     let note = format!("{} -> {}", dir.path().join("b/x.png").display(), out.join("x-2").display());
-    assert!(err.contains(&note) && err.contains(&format!("{} -> {}", dir.path().join("a/x.png").display(), out.join("x").display())), "{err}");
+    assert!(
+        err.contains(&note)
+            && err.contains(&format!("{} -> {}", dir.path().join("a/x.png").display(), out.join("x").display())),
+        "{err}"
+    );
     assert!(out.join("x-2/layout.json").is_file() && out.join("x/layout.json").is_file());
 }
 
@@ -220,7 +238,9 @@ fn the_sample_scores_against_its_own_label_and_its_raw_outputs_refit_the_same_ro
     // layout-fit on the --save-raw files gives layout.json again: checked outputs, and raw logits.
     let fitted = std::fs::read_to_string(room.join("layout.json")).unwrap();
     let want: serde_json::Value = serde_json::from_str(&fitted).unwrap();
-    for (bon, cor, extra) in [("boundary.npy", "corner.npy", None), ("raw/boundary.npy", "raw/corner.npy", Some("--cor-logits"))] {
+    for (bon, cor, extra) in
+        [("boundary.npy", "corner.npy", None), ("raw/boundary.npy", "raw/corner.npy", Some("--cor-logits"))]
+    {
         let refit = dir.path().join("refit");
         let o = bin()
             .arg("layout-fit")
@@ -234,7 +254,8 @@ fn the_sample_scores_against_its_own_label_and_its_raw_outputs_refit_the_same_ro
             .output()
             .unwrap();
         assert!(o.status.success(), "{bon}: {}", stderr(&o));
-        let got: serde_json::Value = serde_json::from_slice(&std::fs::read(refit.join("layout.json")).unwrap()).unwrap();
+        let got: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(refit.join("layout.json")).unwrap()).unwrap();
         assert_eq!(got, want, "{bon}");
     }
 }

@@ -51,8 +51,22 @@ fn writes_png_label_and_json_deterministically() {
     let tilt = meta["tilt_deg"].as_f64().unwrap();
     assert!((6.0..=8.0).contains(&tilt), "{tilt}");
     // --json is a flag: the same ground truth on stdout.
-    let o = parse3d(&["synth-room", "--seed", "12", "--width", "128", "--walls", "6", "--tilt-deg", "8", "--min-tilt-deg",
-        "6", "-o", &out("c.png"), "--json"]);
+    let o = parse3d(&[
+        "synth-room",
+        "--seed",
+        "12",
+        "--width",
+        "128",
+        "--walls",
+        "6",
+        "--tilt-deg",
+        "8",
+        "--min-tilt-deg",
+        "6",
+        "-o",
+        &out("c.png"),
+        "--json",
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(printed, meta);

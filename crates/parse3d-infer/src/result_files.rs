@@ -17,11 +17,11 @@
 
 use std::path::Path;
 
+use nalgebra::Rotation3;
 use parse3d_core::CoreError;
+use parse3d_core::Image;
 use parse3d_core::image::save_png;
 use parse3d_core::npy::write_npy;
-use parse3d_core::Image;
-use nalgebra::Rotation3;
 use parse3d_layout::Layout;
 use parse3d_layout::formats::layout_json;
 use parse3d_layout::overlay::{OverlayStyle, save_overlay};

@@ -178,7 +178,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// [`PartialFailure`] when fewer than all `jobs` scenes were scored.
 fn partial(scored: usize, jobs: usize) -> anyhow::Result<()> {
     if scored < jobs {
-        return Err(PartialFailure(format!("{} of {jobs} scenes could not be scored (see above)", jobs - scored)).into());
+        return Err(
+            PartialFailure(format!("{} of {jobs} scenes could not be scored (see above)", jobs - scored)).into()
+        );
     }
     Ok(())
 }

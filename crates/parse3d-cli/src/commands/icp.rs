@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use nalgebra::Matrix4;
 use parse3d_cloud::icp::{self, IcpMode, IcpParams};
 use parse3d_cloud::io::{load_points, save_points};
-use nalgebra::Matrix4;
 use parse3d_core::geometry::transform::{from_rows, to_rows};
 use parse3d_core::npy::read_npy;
 

@@ -169,8 +169,11 @@ fn run_perspective(args: &Args) -> anyhow::Result<()> {
     parse3d_core::io::write_atomic(&args.output.join("perspective.json"), text.as_bytes())?;
     save_png(&fit.segmentation, &args.output.join("segmentation.png"))?;
     if args.json {
-        println!("{}", serde_json::json!({"room_type": json["room_type"], "room_type_score": fit.room_type_score,
-            "keypoints": fit.layout.keypoints_px.len(), "output": args.output.display().to_string()}));
+        println!(
+            "{}",
+            serde_json::json!({"room_type": json["room_type"], "room_type_score": fit.room_type_score,
+            "keypoints": fit.layout.keypoints_px.len(), "output": args.output.display().to_string()})
+        );
         return Ok(());
     }
     println!(

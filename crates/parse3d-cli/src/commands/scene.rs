@@ -98,10 +98,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match last_error {
         Some(e) if single => Err(e),
         Some(_) if failed == n => bail!("all {n} frames failed (see above)"),
-        Some(_) => {
-            Err(PartialFailure(format!("{failed} of {n} frames failed (see above); the other {} written to {out}", n - failed))
-                .into())
-        }
+        Some(_) => Err(PartialFailure(format!(
+            "{failed} of {n} frames failed (see above); the other {} written to {out}",
+            n - failed
+        ))
+        .into()),
         None => {
             if n > 1 {
                 eprintln!("parse3d: {n} of {n} frames done, written to {out}");

@@ -25,8 +25,9 @@ fn tilted(rx: f64, ry: f64, yaw: f64) -> Rotation3<f64> {
 
 #[test]
 fn level_layout_is_the_aligned_one_with_its_3d_corners_rotated() {
-    let aligned = Layout::new(vec![[-2.0, -1.5], [2.5, -1.5], [2.5, 1.0], [0.5, 1.0], [0.5, 3.0], [-2.0, 3.0]], 1.6, 1.1)
-        .unwrap();
+    let aligned =
+        Layout::new(vec![[-2.0, -1.5], [2.5, -1.5], [2.5, 1.0], [0.5, 1.0], [0.5, 3.0], [-2.0, 3.0]], 1.6, 1.1)
+            .unwrap();
     let (w, h) = (1024usize, 512usize);
     for (rx, ry, yaw) in [(0.05, -0.03, 0.7), (-0.1, 0.08, -2.5), (0.0, 0.0, 0.3)] {
         let r = tilted(rx, ry, yaw);
@@ -39,7 +40,11 @@ fn level_layout_is_the_aligned_one_with_its_3d_corners_rotated() {
                 let q = level_from_aligned * Vector3::new(p[0], p[1], z);
                 let (px, py) = equirect::px_from_ray([q.x, q.y, q.z], w, h);
                 let du = (corners[i][0] - px).rem_euclid(w as f64);
-                assert!(du.min(w as f64 - du) < 1e-6 && (corners[i][1] - py).abs() < 1e-6, "{:?} vs {px} {py}", corners[i]);
+                assert!(
+                    du.min(w as f64 - du) < 1e-6 && (corners[i][1] - py).abs() < 1e-6,
+                    "{:?} vs {px} {py}",
+                    corners[i]
+                );
             }
         }
     }
@@ -64,7 +69,8 @@ fn level_image_is_the_input_levelled_and_skipped_when_upright() {
     let mut data = vec![0u8; w * h * 3];
     for y in 0..h {
         for x in 0..w {
-            let v = (127.0 + 100.0 * ((x as f64 / w as f64) * std::f64::consts::TAU).sin() * (y as f64 / h as f64)) as u8;
+            let v =
+                (127.0 + 100.0 * ((x as f64 / w as f64) * std::f64::consts::TAU).sin() * (y as f64 / h as f64)) as u8;
             data[(y * w + x) * 3..(y * w + x) * 3 + 3].copy_from_slice(&[v, 255 - v, (y * 4) as u8]);
         }
     }

@@ -138,7 +138,10 @@ fn result_file(dir: &Path, frame: ResultFrame) -> Result<PathBuf, LayoutError> {
     }
     Err(CoreError::invalid(
         dir.display().to_string(),
-        format!("result folder without {} (made by an older parse3d? score layout.json with --gt-frame aligned)", frame.file_name()),
+        format!(
+            "result folder without {} (made by an older parse3d? score layout.json with --gt-frame aligned)",
+            frame.file_name()
+        ),
     )
     .into())
 }

@@ -8,6 +8,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use parse3d_infer::pipeline::{LayoutModel, PipelineOptions, StageTimes};
 use parse3d_infer::{InferError, Overrides, SessionOptions, result_files};
+use parse3d_layout::Layout;
+use parse3d_pano::level;
 
 use crate::inputs::output_names;
 
@@ -29,6 +31,17 @@ pub struct Batch<'a> {
     pub save_raw: bool,
 }
 
+/// What one input of [`run_batch`] gave.
+#[derive(Debug)]
+pub struct Done {
+    /// Time per stage.
+    pub times: StageTimes,
+    /// The fitted room in the level frame (`layout_level.json`), when one was fitted.
+    pub level_layout: Option<Layout>,
+    /// The input's tilt in degrees, when alignment ran.
+    pub tilt_deg: Option<f64>,
+}
+
 /// The outcome for one input of [`run_batch`].
 #[derive(Debug)]
 pub struct FileOutcome {
@@ -37,7 +50,7 @@ pub struct FileOutcome {
     /// Its output folder name (under the batch's output folder).
     pub name: String,
     /// What happened.
-    pub result: Result<StageTimes, InferError>,
+    pub result: Result<Done, InferError>,
 }
 
 /// The inputs and the outcomes shared by a batch's workers.
@@ -111,7 +124,11 @@ fn work(batch: &Batch<'_>, model: &mut LayoutModel, queue: &Queue<'_>, progress:
             .map_err(InferError::from)
             .and_then(|img| model.process(&img, batch.options))
             .and_then(|r| {
-                result_files::write_result(&batch.output.join(name), input, &r, batch.save_raw).map(|()| r.times)
+                result_files::write_result(&batch.output.join(name), input, &r, batch.save_raw).map(|()| Done {
+                    times: r.times,
+                    level_layout: result_files::level_layout(&r),
+                    tilt_deg: r.alignment.as_ref().map(|a| level::tilt_rad(&a.aligned_from_input).to_degrees()),
+                })
             });
         let outcome = FileOutcome { input: input.clone(), name: name.clone(), result };
         progress(&outcome);

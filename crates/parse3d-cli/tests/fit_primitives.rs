@@ -21,8 +21,14 @@ fn an_l_shaped_mesh_is_fitted_written_and_scored() {
     let obj = dir.path().join("l.obj");
     parse3d_core::mesh::write_obj(&mesh, &obj).unwrap();
     let out = dir.path().join("out");
-    let run =
-        bin().arg("fit-primitives").arg(&obj).arg("-o").arg(&out).args(["--max", "6", "--seed", "2"]).output().unwrap();
+    let run = bin()
+        .arg("fit-primitives")
+        .arg(&obj)
+        .arg("-o")
+        .arg(&out)
+        .args(["--max", "6", "--seed", "2", "--json"])
+        .output()
+        .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     for f in ["primitives.json", "primitives.glb", "assignment.npy"] {
         assert!(out.join(f).is_file(), "{f} missing");
@@ -31,6 +37,8 @@ fn an_l_shaped_mesh_is_fitted_written_and_scored() {
         serde_json::from_str(&std::fs::read_to_string(out.join("primitives.json")).unwrap()).unwrap();
     let prims = doc["primitives"].as_array().unwrap();
     assert!(!prims.is_empty() && prims.len() <= 6);
+    let printed: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    assert_eq!(printed["primitives"].as_u64(), Some(prims.len() as u64), "{printed}");
     assert!(
         prims.iter().all(|p| p["size"].as_array().unwrap().len() == 3 && p["rotation"].as_array().unwrap().len() == 3)
     );

@@ -219,9 +219,18 @@ fn the_sample_scores_against_its_own_label_and_its_raw_outputs_refit_the_same_ro
     let gt = samples.join("room_label_cor.txt");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
-    let o = bin().arg("layout").arg(samples.join("room.png")).arg("--save-raw").arg("-o").arg(&out).output().unwrap();
+    let o =
+        bin().arg("layout").arg(samples.join("room.png")).args(["--save-raw", "--json"]).arg("-o").arg(&out).output();
+    let o = o.unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
     let room = out.join("room");
+    let printed: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let level_json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(room.join("layout_level.json")).unwrap()).unwrap();
+    let image = &printed["images"][0];
+    assert_eq!(image["walls"], level_json["floor_xy_m"].as_array().unwrap().len(), "{printed}");
+    assert_eq!(image["floor_area_m2"], level_json["floor_area_m2"], "{printed}");
+    assert!(image["tilt_deg"].as_f64().unwrap() > 5.0 && printed["failed"] == 0, "{printed}");
     // The label is in the level frame: the output folder, the result folder and layout_level.json score alike.
     let level = iou3d(&out, &gt, &[]);
     assert!(level >= 90.0, "level-frame 3D IoU {level}");

@@ -29,6 +29,9 @@ pub struct Args {
     /// Depth maps: their encoding and intrinsics.
     #[command(flatten)]
     pub depth_camera: DepthCamera,
+    /// Print the result as one JSON object (primitives, coverage, seconds, output folder) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn read_input(args: &Args) -> anyhow::Result<ShapePoints> {
@@ -57,6 +60,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let secs = start.elapsed().as_secs_f64();
     std::fs::create_dir_all(&args.output).with_context(|| format!("creating {}", args.output.display()))?;
     result.write(&args.output, shape.surface_only)?;
+    if args.json {
+        let doc = serde_json::json!({
+            "input": args.input.display().to_string(),
+            "primitives": result.primitives.len(),
+            "coverage": result.coverage,
+            "seconds": secs,
+            "output": args.output.display().to_string(),
+        });
+        println!("{doc}");
+        return Ok(());
+    }
     println!(
         "{}: {} primitives, coverage {:.1} %, {:.3} s -> {}",
         args.input.display(),

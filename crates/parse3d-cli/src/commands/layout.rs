@@ -80,7 +80,9 @@ pub struct Args {
     /// Skip the Manhattan alignment (the panoramas are already aligned).
     #[arg(long)]
     pub no_align: bool,
-    /// Also write the network outputs as .npy files.
+    /// Also write the network outputs as .npy: DIR/<stem>/boundary.npy and corner.npy (checked, probabilities;
+    /// `parse3d layout-fit --bon --cor` takes them as they are) and raw/<output>.npy (as the model returned them:
+    /// logits, for `layout-fit --cor-logits`).
     #[arg(long)]
     pub save_raw: bool,
     /// Also run on the mirrored panorama and average (about twice the inference time).
@@ -89,6 +91,30 @@ pub struct Args {
     /// Parallel workers, each with its own session (default: min(images, cores)).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// Print one JSON object on stdout: per image its input, output folder, the level-frame room (walls, floor
+    /// area, heights), the tilt and the stage times, or its error.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The `--json` record of one image.
+fn image_json(o: &FileOutcome, output: &std::path::Path) -> serde_json::Value {
+    let mut v = serde_json::json!({"input": o.input.display().to_string(), "output": output.join(&o.name).display().to_string()});
+    match &o.result {
+        Ok(done) => {
+            let t = &done.times;
+            v["times_s"] = serde_json::json!({"align": t.align_s, "preprocess": t.preprocess_s, "inference": t.inference_s, "fit": t.fit_s});
+            v["tilt_deg"] = serde_json::json!(done.tilt_deg);
+            if let Some(l) = &done.level_layout {
+                v["walls"] = l.wall_count().into();
+                v["floor_area_m2"] = l.floor_area_m2().into();
+                v["camera_height_m"] = l.camera_height_m.into();
+                v["room_height_m"] = l.room_height_m().into();
+            }
+        }
+        Err(e) => v["error"] = input_error(&o.input, e).into(),
+    }
+    v
 }
 
 /// Runs `parse3d layout`.
@@ -146,6 +172,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let failed = outcomes.iter().filter(|o| o.result.is_err()).count();
     let (n, out) = (outcomes.len(), args.output.display());
+    if args.json {
+        let images: Vec<_> = outcomes.iter().map(|o| image_json(o, &args.output)).collect();
+        println!("{}", serde_json::json!({"images": images, "done": n - failed, "failed": failed}));
+    }
     if failed == n {
         remove_if_empty(&args.output, created);
         if let [FileOutcome { input, result: Err(e), .. }] = outcomes.as_slice() {
@@ -157,7 +187,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         let msg = format!("{failed} of {n} images failed (see above); the other {} written to {out}", n - failed);
         return Err(PartialFailure(msg).into());
     }
-    eprintln!("parse3d: {n} of {n} images done, written to {out}");
+    if !args.json {
+        eprintln!("parse3d: {n} of {n} images done, written to {out}");
+    }
     Ok(())
 }
 

@@ -64,8 +64,10 @@ fn unreadable_files_are_reported_and_fail_at_the_end() {
     write(&pred, "b.txt", "100 150\n100\n");
     write(&pred, "c.txt", "100 150\n100 360\n350 150\n350 NaN\n");
     let out = bin().args(["eval-layout"]).arg(&pred).arg(&gt).output().unwrap();
-    assert!(!out.status.success());
+    // Some pairs scored, some not: exit status 3, one line per bad pair and one summary.
+    assert_eq!(out.status.code(), Some(3));
     let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.trim_end().lines().count(), 3, "{stderr}");
     assert!(stderr.contains("b.txt") && stderr.contains("line 2"), "{stderr}");
     assert!(stderr.contains("c.txt") && stderr.contains("not finite"), "{stderr}");
     // The good pair is still evaluated and printed.
@@ -80,11 +82,21 @@ fn too_few_walls_and_a_missing_file_are_errors() {
     write(dir.path(), "three.txt", "100 150\n100 360\n350 150\n350 360\n600 150\n600 360\n");
     let out =
         bin().args(["eval-layout"]).arg(dir.path().join("three.txt")).arg(dir.path().join("gt.txt")).output().unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 4 walls"));
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("at least 4 walls") && err.trim_end().lines().count() == 1, "{err}");
     let out =
         bin().args(["eval-layout", "/nonexistent-parse3d/a.txt"]).arg(dir.path().join("gt.txt")).output().unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.lines().count(), 1, "{err}");
+}
+
+#[test]
+fn usage_errors_exit_with_2_and_frames_are_kebab_case_values() {
+    let out = bin().args(["eval-layout", "a.txt"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bin().args(["eval-layout", "a.txt", "b.txt", "--gt-frame", "tilted"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("level, aligned"));
 }

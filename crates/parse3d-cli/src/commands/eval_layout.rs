@@ -2,7 +2,7 @@
 //! corner files against ground truth (files or folders matched by stem, or the
 //! output folders of `parse3d layout`; see `parse3d_layout::metrics::files`).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::bail;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -12,7 +12,7 @@ use parse3d_layout::metrics::report::{MetricsReport, ReportScores, SummaryReport
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::exit::PartialFailure;
+use crate::exit::{PartialFailure, input_error};
 
 /// Arguments of `parse3d eval-layout`.
 #[derive(clap::Args)]
@@ -96,9 +96,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 ok.push(*m);
                 files.push((name.as_str(), *m));
             }
+            // One pair's error is the command's own, printed once by main.
+            Err(e) if results.len() == 1 => bail!("{}", input_error(Path::new(name.as_str()), e)),
             Err(e) => {
                 failures += 1;
-                eprintln!("parse3d: {name}: {e}");
+                eprintln!("parse3d: error: {}", input_error(Path::new(name.as_str()), e));
             }
         }
     }

@@ -6,6 +6,8 @@ use std::path::PathBuf;
 use anyhow::Context;
 use parse3d_scene::synth::{Library, SynthSceneParams, synth_scene};
 
+use crate::exit::{PartialFailure, one_line};
+
 /// Arguments of `parse3d synth-scene`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -60,10 +62,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         Some(k) => (0..k).map(|i| args.seed.wrapping_add(i)).collect(),
         None => vec![args.seed],
     };
+    let mut failed = 0usize;
     for (i, &seed) in seeds.iter().enumerate() {
         let dir = if args.count.is_some() { args.output.join(seed.to_string()) } else { args.output.clone() };
-        let scene = synth_scene(seed, &params, library.as_ref()).with_context(|| format!("synth-scene seed {seed}"))?;
-        scene.write(&dir).with_context(|| format!("synth-scene seed {seed}"))?;
+        let made = synth_scene(seed, &params, library.as_ref())
+            .map_err(anyhow::Error::from)
+            .and_then(|scene| scene.write(&dir).map(|()| scene).map_err(anyhow::Error::from))
+            .with_context(|| format!("synth-scene seed {seed}"));
+        let scene = match made {
+            Ok(scene) => scene,
+            Err(e) if seeds.len() > 1 => {
+                failed += 1;
+                eprintln!("parse3d: error: {}", one_line(&e));
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
         let counter = if args.count.is_some() { format!("[{}/{}] ", i + 1, seeds.len()) } else { String::new() };
         println!(
             "{counter}{}: seed {seed}, {} {}, {} objects ({} in view), camera {:.2} m",
@@ -75,7 +89,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             scene.view.world_from_camera[(2, 3)],
         );
     }
-    Ok(())
+    match failed {
+        0 => Ok(()),
+        f if f == seeds.len() => anyhow::bail!("all {f} scenes failed (see above)"),
+        f => Err(PartialFailure(format!("{f} of {} scenes failed (see above)", seeds.len())).into()),
+    }
 }
 
 #[cfg(test)]

@@ -73,10 +73,16 @@ fn a_folder_of_scenes_goes_on_past_a_bad_frame() {
     synth(&gt, "9620", "2");
     std::fs::write(gt.join("9621").join("depth.png"), b"not a png").unwrap();
     let out = tmp.path().join("pred");
-    let o = parse3d(&["scene", gt.to_str().unwrap(), "--regions", "instances", "-o", out.to_str().unwrap()]);
-    assert!(!o.status.success());
+    let o = parse3d(&["scene", gt.to_str().unwrap(), "--regions", "instances", "-o", out.to_str().unwrap(), "--json"]);
+    // Partly failed: exit status 3, one line for the bad frame and one summary; the good frame in the JSON.
+    assert_eq!(o.status.code(), Some(3));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("9621") && err.contains("1 of 2 frames failed"), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 2, "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["done"].as_u64(), v["failed"].as_u64()), (Some(1), Some(1)), "{v}");
+    assert_eq!(v["frames"][0]["name"], "9620", "{v}");
+    assert!(v["frames"][0]["explained_fraction"].as_f64().is_some_and(|x| (0.0..=1.0).contains(&x)), "{v}");
     assert!(out.join("9620").join("scene.json").is_file());
     assert!(!out.join("9621").exists(), "no partial folder");
 }

@@ -52,6 +52,10 @@ pub struct Args {
     /// The output folder (with several frames: a folder of <name>/ folders).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print one JSON object on stdout (per frame: name, output folder, objects and classes, regions, the
+    /// fraction of the valid depth explained, stage times) instead of one line per frame.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// One frame's files.
@@ -78,10 +82,17 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let mut failed = 0;
     let mut last_error = None;
+    let mut records = Vec::new();
     for f in &frames {
         let out = if single { args.output.clone() } else { args.output.join(&f.name) };
         match one_frame(f, encoding, &index, &params, &out) {
-            Ok(line) => bar.suspend(|| println!("{line}")),
+            Ok((line, record)) => {
+                if args.json {
+                    records.push(record);
+                } else {
+                    bar.suspend(|| println!("{line}"));
+                }
+            }
             Err(e) => {
                 failed += 1;
                 if !single {
@@ -95,6 +106,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     bar.finish_and_clear();
     let (n, out) = (frames.len(), args.output.display());
+    if args.json {
+        println!("{}", serde_json::json!({"frames": records, "done": n - failed, "failed": failed}));
+    }
     match last_error {
         Some(e) if single => Err(e),
         Some(_) if failed == n => bail!("all {n} frames failed (see above)"),
@@ -112,14 +126,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
 }
 
-/// Parses one frame and writes its folder; returns the summary line.
+/// Parses one frame and writes its folder; returns the summary line and its JSON record.
 fn one_frame(
     f: &Frame,
     encoding: Option<DepthEncoding>,
     index: &LibraryIndex<'_>,
     params: &SceneParams,
     out: &Path,
-) -> anyhow::Result<String> {
+) -> anyhow::Result<(String, serde_json::Value)> {
     let camera = rgbd::read_camera(&f.camera)?;
     let size = (camera.view.camera.width, camera.view.camera.height);
     let color = rgbd::read_color(&f.color)?;
@@ -136,7 +150,18 @@ fn one_frame(
         .with_context(|| format!("{}: cannot write the scene", out.display()))?;
     let classes: Vec<&str> = parsed.chosen().map(|c| c.alignment.class.as_str()).collect();
     let t = parsed.times;
-    Ok(format!(
+    let explained = explained_fraction(&depth, &rendered, 0.1);
+    let record = serde_json::json!({
+        "name": f.name,
+        "output": out.display().to_string(),
+        "objects": classes.len(),
+        "classes": classes,
+        "regions_aligned": parsed.regions.len(),
+        "regions": parsed.regions.len() + parsed.skipped_regions.len(),
+        "explained_fraction": explained,
+        "times_s": {"frame": t.frame_layout_s, "proposals": t.proposals_s, "align": t.align_s, "compose": t.compose_s},
+    });
+    let line = format!(
         "{}: {} objects ({}), {} of {} regions aligned, {:.1} % of the valid depth explained within 10 %, \
          {:.2} s (frame {:.2}, proposals {:.2}, align {:.2}, compose {:.2})",
         out.display(),
@@ -144,13 +169,14 @@ fn one_frame(
         classes.join(", "),
         parsed.regions.len(),
         parsed.regions.len() + parsed.skipped_regions.len(),
-        100.0 * explained_fraction(&depth, &rendered, 0.1),
+        100.0 * explained,
         t.frame_layout_s + t.proposals_s + t.align_s + t.compose_s,
         t.frame_layout_s,
         t.proposals_s,
         t.align_s,
         t.compose_s
-    ))
+    );
+    Ok((line, record))
 }
 
 /// A `.npy` depth map of float metres (`[H, W]`; NaN and non-positive values are missing).

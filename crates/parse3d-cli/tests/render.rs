@@ -35,8 +35,23 @@ fn renders_npy_and_png_depth() {
     assert_eq!(a.shape, vec![24, 32]);
     assert!(a.data.iter().all(|&z| (z - 1.5).abs() < 1e-6));
     let png = dir.path().join("d.png");
-    let out = parse3d().arg("render").arg(&mesh).arg("--camera").arg(&cam).arg("-o").arg(&png).output().unwrap();
+    let out = parse3d()
+        .arg("render")
+        .arg(&mesh)
+        .arg("--camera")
+        .arg(&cam)
+        .arg("-o")
+        .arg(&png)
+        .arg("--json")
+        .output()
+        .unwrap();
     assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        (v["width"].as_u64(), v["height"].as_u64(), v["hits"].as_u64()),
+        (Some(32), Some(24), Some(32 * 24)),
+        "{v}"
+    );
     let img = parse3d_core::image::load_gray16(&png).unwrap();
     assert!(img.data().iter().all(|&v| v == 1500));
     let pano = dir.path().join("p.npy");

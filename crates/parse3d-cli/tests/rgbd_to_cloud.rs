@@ -40,6 +40,9 @@ fn synthetic_frame_to_coloured_ply() {
     assert!(cloud.positions.iter().all(|p| p[2] == 2.0));
     // Pixel (0, 0) is at x = (0 - 3.5) * 2 / 10.
     assert!((cloud.positions[0][0] + 0.7).abs() < 1e-6);
+    let out = cmd.arg("--json").output().unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["points"].as_u64(), Some((w * h - 1) as u64), "{v}");
 }
 
 #[test]

@@ -73,6 +73,24 @@ fn count_writes_one_folder_per_seed_with_progress() {
         // Without noise the measured depth is the clean one.
         assert_eq!(std::fs::read(dir.join("depth.png")).unwrap(), std::fs::read(dir.join("depth_clean.png")).unwrap());
     }
+    let again = tmp.path().join("again");
+    let o = parse3d(&[
+        "synth-scene",
+        "--seed",
+        "10",
+        "--count",
+        "2",
+        "--no-noise",
+        "-o",
+        again.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["done"].as_u64(), Some(2), "{v}");
+    let first = json(&out.join("10").join("scene.json"));
+    assert_eq!(v["scenes"][0]["seed"], first["seed"], "{v}");
+    assert_eq!(v["scenes"][1]["output"], again.join("11").display().to_string(), "{v}");
 }
 
 #[test]

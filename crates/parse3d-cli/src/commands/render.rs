@@ -22,6 +22,9 @@ pub struct Args {
     /// Output depth: .png (16-bit millimetres, 0 = no hit or beyond 65.535 m) or .npy (f32 metres, 0 = no hit).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print the result as one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `parse3d render`.
@@ -53,6 +56,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         parse3d_core::image::save_png16(&Image::from_vec(w, h, 1, mm)?, &args.output)?;
     }
     let hits = depth.data().iter().filter(|&&z| z > 0.0).count();
-    println!("{}: {w} x {h}, {hits} pixels hit", args.output.display());
+    if args.json {
+        println!(
+            "{}",
+            serde_json::json!({"output": args.output.display().to_string(), "width": w, "height": h, "hits": hits})
+        );
+    } else {
+        println!("{}: {w} x {h}, {hits} pixels hit", args.output.display());
+    }
     Ok(())
 }

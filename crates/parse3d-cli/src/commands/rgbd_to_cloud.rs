@@ -71,6 +71,9 @@ pub struct Args {
     /// The output point cloud (.ply, binary; camera frame, metres).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Print the result as one JSON object on stdout instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs `parse3d rgbd-to-cloud`.
@@ -84,6 +87,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let color = args.color.as_deref().map(rgbd::read_color).transpose()?;
     let frame = rgbd::rgbd_points(&depth, color.as_ref(), &camera, args.max_depth)?;
     parse3d_core::mesh::write_ply_points(&args.output, &frame.points, None, frame.colors.as_deref())?;
-    println!("{}: {} points", args.output.display(), frame.points.len());
+    if args.json {
+        println!("{}", serde_json::json!({"output": args.output.display().to_string(), "points": frame.points.len()}));
+    } else {
+        println!("{}: {} points", args.output.display(), frame.points.len());
+    }
     Ok(())
 }

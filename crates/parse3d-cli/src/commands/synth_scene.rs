@@ -31,6 +31,10 @@ pub struct Args {
     /// Write the clean depth as depth.png too (no Kinect noise).
     #[arg(long)]
     pub no_noise: bool,
+    /// Print one JSON object on stdout (per scene: folder, seed, room shape, kind, objects, objects in view,
+    /// camera height) instead of one line per scene.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Parses `N` or `MIN-MAX`.
@@ -63,6 +67,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         None => vec![args.seed],
     };
     let mut failed = 0usize;
+    let mut records = Vec::new();
     for (i, &seed) in seeds.iter().enumerate() {
         let dir = if args.count.is_some() { args.output.join(seed.to_string()) } else { args.output.clone() };
         let made = synth_scene(seed, &params, library.as_ref())
@@ -78,6 +83,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             Err(e) => return Err(e),
         };
+        if args.json {
+            records.push(serde_json::json!({
+                "output": dir.display().to_string(),
+                "seed": seed,
+                "shape": scene.room.shape.to_string(),
+                "kind": scene.kind.to_string(),
+                "objects": scene.objects.len(),
+                "visible_objects": scene.visible_objects(),
+                "camera_height_m": scene.view.world_from_camera[(2, 3)],
+            }));
+            continue;
+        }
         let counter = if args.count.is_some() { format!("[{}/{}] ", i + 1, seeds.len()) } else { String::new() };
         println!(
             "{counter}{}: seed {seed}, {} {}, {} objects ({} in view), camera {:.2} m",
@@ -88,6 +105,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             scene.visible_objects(),
             scene.view.world_from_camera[(2, 3)],
         );
+    }
+    if args.json {
+        println!("{}", serde_json::json!({"scenes": records, "done": seeds.len() - failed, "failed": failed}));
     }
     match failed {
         0 => Ok(()),

@@ -4,14 +4,12 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use parse3d_infer::pipeline::{LayoutModel, PipelineOptions, StageTimes};
 use parse3d_infer::{InferError, Overrides, SessionOptions, result_files};
 use parse3d_layout::Layout;
 use parse3d_pano::level;
-
-use crate::inputs::output_names;
 
 /// What a batch runs and where it writes.
 pub struct Batch<'a> {
@@ -29,6 +27,8 @@ pub struct Batch<'a> {
     pub output: &'a Path,
     /// Also write the network outputs as `.npy`.
     pub save_raw: bool,
+    /// Once set (by Ctrl-C), workers finish the image in hand and take no other.
+    pub stop: &'a AtomicBool,
 }
 
 /// What one input of [`run_batch`] gave.
@@ -56,16 +56,17 @@ pub struct FileOutcome {
 /// The inputs and the outcomes shared by a batch's workers.
 struct Queue<'a> {
     inputs: &'a [PathBuf],
-    names: Vec<String>,
+    names: &'a [String],
     next: AtomicUsize,
     results: Mutex<Vec<FileOutcome>>,
     load_error: Mutex<Option<InferError>>,
 }
 
 /// Processes `inputs` on the batch's workers: loads each image, runs
-/// [`LayoutModel::process`] and writes its folder. `progress` is called after
-/// each file. A failing file is reported in its [`FileOutcome`] and the others
-/// go on; the outcomes come back in input order.
+/// [`LayoutModel::process`] and writes its folder, `names[i]` for `inputs[i]`
+/// (whole or not at all). `progress` is called after each file. A failing file
+/// is reported in its [`FileOutcome`] and the others go on; the outcomes come
+/// back in input order, fewer than the inputs when [`Batch::stop`] was set.
 ///
 /// # Errors
 /// Those of [`LayoutModel::load`], once for the whole batch, when the model
@@ -73,6 +74,7 @@ struct Queue<'a> {
 pub fn run_batch(
     batch: &Batch<'_>,
     inputs: &[PathBuf],
+    names: &[String],
     progress: &(dyn Fn(&FileOutcome) + Sync),
 ) -> Result<Vec<FileOutcome>, InferError> {
     let workers = batch.workers.clamp(1, inputs.len().max(1));
@@ -82,7 +84,7 @@ pub fn run_batch(
     let mut first = Some(LayoutModel::load(batch.model_path, &session, batch.overrides)?);
     let queue = Queue {
         inputs,
-        names: output_names(inputs),
+        names,
         next: AtomicUsize::new(0),
         results: Mutex::new(Vec::with_capacity(inputs.len())),
         load_error: Mutex::new(None),
@@ -105,6 +107,7 @@ pub fn run_batch(
     });
     let mut results = queue.results.into_inner().unwrap_or_else(|p| p.into_inner());
     if results.len() < inputs.len()
+        && !batch.stop.load(Ordering::Relaxed)
         && let Some(e) = queue.load_error.into_inner().unwrap_or_else(|p| p.into_inner())
     {
         return Err(e);
@@ -117,7 +120,7 @@ pub fn run_batch(
 
 /// One worker: takes the next input until none is left.
 fn work(batch: &Batch<'_>, model: &mut LayoutModel, queue: &Queue<'_>, progress: &(dyn Fn(&FileOutcome) + Sync)) {
-    loop {
+    while !batch.stop.load(Ordering::Relaxed) {
         let i = queue.next.fetch_add(1, Ordering::Relaxed);
         let (Some(input), Some(name)) = (queue.inputs.get(i), queue.names.get(i)) else { break };
         let result = parse3d_core::image::load_rgb8(input)

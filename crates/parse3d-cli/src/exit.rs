@@ -1,5 +1,5 @@
 //! Exit statuses: 0 success, 1 failure, 2 usage (clap), 3 a batch in which
-//! some inputs failed and the others were done.
+//! some inputs failed and the others were done, 130 a batch stopped by Ctrl-C.
 
 /// A batch that partly failed: the other inputs were done. `main` prints it
 /// as the last line and exits with [`PARTIAL_FAILURE`].
@@ -17,9 +17,32 @@ impl std::error::Error for PartialFailure {}
 /// The exit status of a batch that partly failed.
 pub const PARTIAL_FAILURE: i32 = 3;
 
-/// The exit status of `err`: [`PARTIAL_FAILURE`] for a [`PartialFailure`], else 1.
+/// A batch stopped by Ctrl-C after finishing the inputs in hand; the message says what was done. `main` prints
+/// it as the last line and exits with [`INTERRUPTED`].
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// The exit status of a batch stopped by Ctrl-C (128 + SIGINT, as shells report it).
+pub const INTERRUPTED: i32 = 130;
+
+/// The exit status of `err`: [`PARTIAL_FAILURE`] for a [`PartialFailure`], [`INTERRUPTED`] for an
+/// [`Interrupted`], else 1.
 pub fn status_of(err: &anyhow::Error) -> i32 {
-    if err.downcast_ref::<PartialFailure>().is_some() { PARTIAL_FAILURE } else { 1 }
+    if err.downcast_ref::<PartialFailure>().is_some() {
+        PARTIAL_FAILURE
+    } else if err.downcast_ref::<Interrupted>().is_some() {
+        INTERRUPTED
+    } else {
+        1
+    }
 }
 
 /// `err` and its causes on one line, `: `-separated, leaving out a cause whose

@@ -1,4 +1,4 @@
-//! Atomic file output.
+//! Atomic file and folder output.
 
 use std::io::Write;
 use std::path::Path;
@@ -28,14 +28,8 @@ pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), CoreError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| CoreError::invalid("output path", format!("{} has no file name", path.display())))?;
-    let tmp = dir.join(format!(".{}.{}.tmp", name.to_string_lossy(), unique_suffix()));
+    let (dir, name) = parent_and_name(path)?;
+    let tmp = dir.join(format!(".{name}.{}.tmp", unique_suffix()));
     let result = (|| -> std::io::Result<()> {
         let file = std::fs::File::create(&tmp)?;
         let mut w = std::io::BufWriter::new(file);
@@ -49,6 +43,70 @@ pub fn write_atomic_with(
         return Err(CoreError::io(path, e));
     }
     Ok(())
+}
+
+/// Writes a whole folder atomically: `fill` writes into a fresh temporary sibling of `dir`
+/// (`.<name>.partial-<suffix>`), which is then renamed to `dir`, replacing any folder already there. A reader, or a
+/// rerun after the process was killed, sees the old folder, the complete new one, or none, never a half-written
+/// one; leftovers of killed writes are hidden siblings that [`remove_partial_dirs`] clears.
+///
+/// # Errors
+/// [`CoreError::Io`] naming `dir` when its parent is missing or not writable, or when the temporary folder cannot
+/// be renamed; [`CoreError::InvalidParameter`] for a path without a file name; any error `fill` returns (the
+/// temporary folder is then removed and `dir` left as it was).
+pub fn write_dir_atomic<E: From<CoreError>>(
+    dir: &Path,
+    fill: impl FnOnce(&Path) -> Result<(), E>,
+) -> Result<(), E> {
+    let (parent, name) = parent_and_name(dir)?;
+    let tmp = parent.join(format!(".{name}.partial-{}", unique_suffix()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp).map_err(|e| CoreError::io(dir, e))?;
+    if let Err(e) = fill(&tmp) {
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(e);
+    }
+    // A folder cannot be renamed over a non-empty one: the old one steps aside first.
+    let old = parent.join(format!(".{name}.old-{}", unique_suffix()));
+    let had_old = std::fs::rename(dir, &old).is_ok();
+    if let Err(e) = std::fs::rename(&tmp, dir) {
+        if had_old {
+            let _ = std::fs::rename(&old, dir);
+        }
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(CoreError::io(dir, e).into());
+    }
+    if had_old {
+        let _ = std::fs::remove_dir_all(&old);
+    }
+    Ok(())
+}
+
+/// Removes the leftovers of [`write_dir_atomic`] calls that were killed in `parent`: hidden `.<name>.partial-*` and
+/// `.<name>.old-*` folders. Returns how many were removed; an unreadable `parent` removes none.
+pub fn remove_partial_dirs(parent: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(parent) else { return 0 };
+    entries
+        .filter_map(Result::ok)
+        .filter(|e| {
+            let n = e.file_name();
+            let n = n.to_string_lossy();
+            n.starts_with('.') && (n.contains(".partial-") || n.contains(".old-")) && e.path().is_dir()
+        })
+        .filter(|e| std::fs::remove_dir_all(e.path()).is_ok())
+        .count()
+}
+
+/// The parent folder (`.` for a bare name) and the file name of `path`.
+fn parent_and_name(path: &Path) -> Result<(std::path::PathBuf, String), CoreError> {
+    let parent = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| CoreError::invalid("output path", format!("{} has no file name", path.display())))?;
+    Ok((parent, name.to_string_lossy().into_owned()))
 }
 
 /// A suffix no other write of this or any other live process uses at the same
@@ -99,5 +157,35 @@ mod tests {
     fn unwritable_folder_is_an_io_error() {
         let err = write_atomic(Path::new("/nonexistent-dir-parse3d/x.txt"), b"x").unwrap_err();
         assert!(matches!(err, CoreError::Io { .. }), "{err}");
+    }
+
+    #[test]
+    fn a_folder_written_atomically_replaces_the_old_one_whole_or_not_at_all() {
+        let root = tempfile::tempdir().unwrap();
+        let dir = root.path().join("out");
+        write_dir_atomic::<CoreError>(&dir, |d| write_atomic(&d.join("a.txt"), b"first")).unwrap();
+        write_dir_atomic::<CoreError>(&dir, |d| write_atomic(&d.join("b.txt"), b"second")).unwrap();
+        assert!(!dir.join("a.txt").exists(), "the old folder is replaced, not merged");
+        assert_eq!(std::fs::read(dir.join("b.txt")).unwrap(), b"second");
+        // A failing fill leaves the previous folder as it was and no temporary folder behind.
+        let failed = write_dir_atomic(&dir, |d| {
+            write_atomic(&d.join("c.txt"), b"half")?;
+            Err(CoreError::invalid("fill", "stopped"))
+        });
+        assert!(failed.is_err());
+        assert_eq!(std::fs::read(dir.join("b.txt")).unwrap(), b"second");
+        let names: Vec<String> =
+            std::fs::read_dir(root.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
+        assert_eq!(names, ["out"]);
+    }
+
+    #[test]
+    fn leftovers_of_killed_folder_writes_are_removed() {
+        let root = tempfile::tempdir().unwrap();
+        for name in [".x.partial-1-2", ".y.old-3-4", "kept", ".hidden"] {
+            std::fs::create_dir(root.path().join(name)).unwrap();
+        }
+        assert_eq!(remove_partial_dirs(root.path()), 2);
+        assert!(root.path().join("kept").exists() && root.path().join(".hidden").exists());
     }
 }

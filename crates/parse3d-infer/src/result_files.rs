@@ -83,7 +83,9 @@ pub fn check_writable(dir: &Path) -> Result<(), InferError> {
 }
 
 /// Writes `result` (computed from `input`, which `align.json` names) into
-/// `dir`, creating it; see the module docs for the files.
+/// `dir`, creating it; see the module docs for the files. The folder appears
+/// whole or not at all (`parse3d_core::io::write_dir_atomic`), replacing any
+/// folder of that name, so a killed batch never leaves a partial one.
 ///
 /// # Errors
 /// [`InferError::Core`] (I/O, naming the file) when `dir` cannot be created or
@@ -91,7 +93,14 @@ pub fn check_writable(dir: &Path) -> Result<(), InferError> {
 /// when the alignment record, the layout files or the overlay cannot be made
 /// (a degenerate fitted room).
 pub fn write_result(dir: &Path, input: &Path, result: &PanoResult, save_raw: bool) -> Result<(), InferError> {
-    std::fs::create_dir_all(dir).map_err(|e| CoreError::io(dir, e))?;
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| CoreError::io(parent, e))?;
+    }
+    parse3d_core::io::write_dir_atomic(dir, |tmp| write_files(tmp, input, result, save_raw))
+}
+
+/// The files of [`write_result`], written into the (temporary) folder `dir`.
+fn write_files(dir: &Path, input: &Path, result: &PanoResult, save_raw: bool) -> Result<(), InferError> {
     save_png(&result.aligned, &dir.join("aligned.png"))?;
     if let Some(alignment) = &result.alignment {
         alignment.write_json(&dir.join("align.json"), &input.display().to_string(), &[])?;

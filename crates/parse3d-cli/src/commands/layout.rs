@@ -1,7 +1,11 @@
 //! `parse3d layout`: room layouts from panoramas with a layout network, one
-//! output folder per image.
+//! output folder per image, each written whole or not at all. A killed run
+//! leaves only complete folders (and hidden leftovers, cleared by the next
+//! run); `--skip-existing` finishes the rest. Ctrl-C stops after the images in
+//! hand, with a summary.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -11,7 +15,7 @@ use parse3d_infer::{Overrides, SessionOptions, result_files};
 use parse3d_layout::fit_overrides::FitOverrides;
 
 use crate::batch::{Batch, FileOutcome, run_batch};
-use crate::exit::{PartialFailure, input_error};
+use crate::exit::{Interrupted, PartialFailure, input_error};
 use crate::inputs::{collect_inputs, output_names, renamed_notes};
 
 /// How to load a model and bind it to a contract (shared with `inspect`).
@@ -91,6 +95,10 @@ pub struct Args {
     /// Parallel workers, each with its own session (default: min(images, cores)).
     #[arg(long)]
     pub workers: Option<usize>,
+    /// Skip the images whose output folder exists already (folders are written whole, so one that exists is
+    /// complete): reruns an interrupted batch without redoing what it finished.
+    #[arg(long)]
+    pub skip_existing: bool,
     /// Print one JSON object on stdout: per image its input, output folder, the level-frame room (walls, floor
     /// area, heights), the tilt and the stage times, or its error.
     #[arg(long)]
@@ -134,9 +142,20 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let workers = args.workers.unwrap_or(cores).clamp(1, inputs.len().max(1));
     let threads = args.model_args.threads.or(Some((cores / workers).max(1)));
-    for note in renamed_notes(&inputs, &output_names(&inputs), &args.output) {
+    let names = output_names(&inputs);
+    for note in renamed_notes(&inputs, &names, &args.output) {
         eprintln!("parse3d: {note}");
     }
+    parse3d_core::io::remove_partial_dirs(&args.output);
+    let total = inputs.len();
+    let (inputs, names) = if args.skip_existing { not_done(inputs, names, &args.output) } else { (inputs, names) };
+    let skipped = total - inputs.len();
+    if inputs.is_empty() {
+        eprintln!("parse3d: all {total} images were done already in {}", args.output.display());
+        return Ok(());
+    }
+    // Ctrl-C asks the workers to stop after the images in hand; a second handler (none is set) cannot fail here.
+    let _ = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed));
 
     let bar = ProgressBar::new(inputs.len() as u64);
     bar.set_style(
@@ -160,8 +179,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         threads_per_worker: threads,
         output: &args.output,
         save_raw: args.save_raw,
+        stop: &STOP,
     };
-    let outcomes = run_batch(&batch, &inputs, &progress);
+    let outcomes = run_batch(&batch, &inputs, &names, &progress);
     bar.finish_and_clear();
     let outcomes = match outcomes {
         Ok(o) => o,
@@ -172,6 +192,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let failed = outcomes.iter().filter(|o| o.result.is_err()).count();
     let (n, out) = (outcomes.len(), args.output.display());
+    if STOP.load(Ordering::Relaxed) {
+        return Err(Interrupted(format!(
+            "interrupted: {} of {total} images done ({skipped} were already there, {failed} failed), written to \
+             {out}; rerun with --skip-existing to finish",
+            skipped + n - failed
+        ))
+        .into());
+    }
     if args.json {
         let images: Vec<_> = outcomes.iter().map(|o| image_json(o, &args.output)).collect();
         println!("{}", serde_json::json!({"images": images, "done": n - failed, "failed": failed}));
@@ -188,9 +216,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Err(PartialFailure(msg).into());
     }
     if !args.json {
-        eprintln!("parse3d: {n} of {n} images done, written to {out}");
+        let before = if skipped > 0 { format!(" ({skipped} more were already there)") } else { String::new() };
+        eprintln!("parse3d: {n} of {n} images done{before}, written to {out}");
     }
     Ok(())
+}
+
+/// Set by Ctrl-C: the batch stops after the images in hand.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The inputs (with their output names) whose output folder under `output` does not exist yet.
+fn not_done(inputs: Vec<PathBuf>, names: Vec<String>, output: &std::path::Path) -> (Vec<PathBuf>, Vec<String>) {
+    inputs.into_iter().zip(names).filter(|(_, name)| !output.join(name).is_dir()).unzip()
 }
 
 /// Removes the output folder when this run created it and left it empty.

@@ -22,6 +22,7 @@ STUB_DIR = pathlib.Path(__file__).resolve().parents[1] / "parse3d"
 STUB_OF = {
     "geometry": "geometry.pyi",
     "infer": "model.pyi",
+    "io": "io.pyi",
     "layout": "layout.pyi",
     "pano": "pano.pyi",
     "primitives": "primitives.pyi",

@@ -14,7 +14,9 @@ use parse3d_core::{DEFAULT_CAMERA_HEIGHT_M, Image};
 use parse3d_infer::pipeline::{self, LayoutModel as Inner, PanoResult, PipelineOptions};
 use parse3d_infer::{InferError, Overrides, SessionOptions, result_files};
 use parse3d_layout::fit_overrides::FitOverrides;
-use parse3d_layout::formats::layout_json;
+use nalgebra::Rotation3;
+
+use crate::layout::{Fitted, Layout};
 
 use crate::convert::{core_err, infer_err, layout_err};
 
@@ -111,11 +113,13 @@ impl LayoutModel {
     }
 
     /// Runs the whole pipeline (alignment unless `align=False`, network,
-    /// fitter) on a panorama and returns the room as a dict (layout JSON).
-    fn predict<'py>(&self, py: Python<'py>, image: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    /// fitter) on a panorama and returns the room as a `parse3d.layout.Layout`
+    /// in the frame of the aligned panorama, carrying its frames (`level`,
+    /// `aligned_from_input`, ...) and the aligned panorama.
+    fn predict(&self, py: Python<'_>, image: &Bound<'_, PyAny>) -> PyResult<Layout> {
         let img = image_arg(image)?;
-        let text = py.detach(|| self.process(&img).and_then(|r| layout_text(&r))).map_err(infer_err)?;
-        py.import("json")?.call_method1("loads", (text,))
+        let r = py.detach(|| self.process(&img)).map_err(infer_err)?;
+        fitted_layout(r)
     }
 
     /// Runs `predict` and writes the files `parse3d layout` writes for one
@@ -124,24 +128,23 @@ impl LayoutModel {
     /// `save_raw`, the network outputs as .npy. Returns the room as `predict`
     /// does. Raises OSError when a file cannot be written.
     #[pyo3(signature = (image, folder, save_raw = false))]
-    fn predict_to_folder<'py>(
+    fn predict_to_folder(
         &self,
-        py: Python<'py>,
-        image: &Bound<'py, PyAny>,
+        py: Python<'_>,
+        image: &Bound<'_, PyAny>,
         folder: PathBuf,
         save_raw: bool,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> PyResult<Layout> {
         let img = image_arg(image)?;
         let input = input_name(image);
-        let text = py
+        let r = py
             .detach(|| {
                 let r = self.process(&img)?;
-                let text = layout_text(&r)?;
                 result_files::write_result(&folder, &input, &r, save_raw)?;
-                Ok(text)
+                Ok::<_, InferError>(r)
             })
             .map_err(infer_err)?;
-        py.import("json")?.call_method1("loads", (text,))
+        fitted_layout(r)
     }
 
     /// Runs only the network on an image (resized to the contract's size; no
@@ -190,13 +193,17 @@ impl LayoutModel {
     }
 }
 
-/// The layout JSON of a result's fitted room (for the panorama it was fitted on).
-fn layout_text(r: &PanoResult) -> Result<String, InferError> {
-    let fit = r.fit.as_ref().ok_or_else(|| InferError::Unavailable {
-        what: "layout fitting".into(),
-        detail: "the result holds no fitted room".into(),
-    })?;
-    Ok(layout_json::to_string(&fit.layout, r.aligned.width(), r.aligned.height())?)
+/// The fitted room of a result as a `Layout` with its frames and the panorama it was fitted on.
+fn fitted_layout(r: PanoResult) -> PyResult<Layout> {
+    let level = result_files::level_layout(&r);
+    let (Some(fit), Some(level)) = (r.fit, level) else {
+        return Err(infer_err(InferError::Unavailable {
+            what: "layout fitting".into(),
+            detail: "the result holds no fitted room".into(),
+        }));
+    };
+    let aligned_from_input = r.alignment.map_or_else(Rotation3::identity, |a| a.aligned_from_input);
+    Ok(Layout::fitted(fit.layout, Fitted { aligned_from_input, level, image: r.aligned }))
 }
 
 /// Creates the `infer` submodule and adds it to `parent`.

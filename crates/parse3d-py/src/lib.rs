@@ -11,6 +11,7 @@ mod geometry;
 mod geometry_cloud;
 mod geometry_mesh;
 mod infer;
+mod io;
 mod layout;
 mod pano;
 mod primitives;
@@ -23,6 +24,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     geometry::register(m)?;
     infer::register(m)?;
+    io::register(m)?;
     layout::register(m)?;
     pano::register(m)?;
     primitives::register(m)?;

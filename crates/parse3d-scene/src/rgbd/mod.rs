@@ -188,6 +188,26 @@ pub fn read_depth(path: &Path, encoding: DepthEncoding) -> Result<Image<f32>, Sc
     decode_depth(&raw, encoding)
 }
 
+/// Writes a depth map in metres (0 = no measurement), atomically, in the format named by the extension:
+/// `.png` as 16-bit millimetres (the [`DepthEncoding::Millimetres`] encoding that [`read_depth`] reads back;
+/// depths beyond 65.535 m and non-positive or non-finite ones become 0), `.npy` as float32 metres as they are.
+///
+/// # Errors
+/// [`SceneError::Core`] with [`Shape`](CoreError::Shape) for an image of more than one channel, with
+/// [`InvalidParameter`](CoreError::InvalidParameter) for another extension, and with [`Io`](CoreError::Io) when
+/// the file cannot be written (check that its folder exists and is writable).
+pub fn write_depth(path: &Path, depth_m: &Image<f32>) -> Result<(), SceneError> {
+    if depth_m.channels() != 1 {
+        return Err(CoreError::shape("depth map", "1 channel", format!("{} channels", depth_m.channels())).into());
+    }
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("png") => Ok(parse3d_core::image::save_png16(&crate::folder::millimetres(depth_m), path)?),
+        Some("npy") => Ok(parse3d_core::npy::write_npy(path, &[depth_m.height(), depth_m.width()], depth_m.data())?),
+        _ => Err(CoreError::invalid("depth output", format!("{}: expected a .png or .npy file name", path.display()))
+            .into()),
+    }
+}
+
 /// Fails unless `path` is a single-channel (greyscale) PNG of 8 or 16 bits, so
 /// a colour image passed as depth is caught instead of converted to grey.
 fn check_png_is_gray(path: &Path, encoding: DepthEncoding) -> Result<(), SceneError> {

@@ -99,3 +99,22 @@ fn real_sun_tum_redwood() {
         Err(SceneError::DepthFile { .. })
     ));
 }
+
+#[test]
+fn written_depth_reads_back_in_millimetres_and_npy_keeps_metres() {
+    let dir = tempfile::tempdir().unwrap();
+    let depth = Image::from_vec(3, 2, 1, vec![1.2344f32, 0.0, 70.0, -1.0, f32::NAN, 2.5]).unwrap();
+    let png = dir.path().join("d.png");
+    write_depth(&png, &depth).unwrap();
+    let back = read_depth(&png, DepthEncoding::Millimetres).unwrap();
+    // Millimetres round to the nearest; beyond 65.535 m, negative and NaN depths are "no measurement".
+    assert_eq!(back.data(), &[1.234, 0.0, 0.0, 0.0, 0.0, 2.5]);
+    let npy = dir.path().join("d.npy");
+    write_depth(&npy, &depth).unwrap();
+    let arr = parse3d_core::npy::read_npy(&npy).unwrap();
+    assert_eq!(arr.shape, vec![2, 3]);
+    assert_eq!(arr.data[..3], depth.data()[..3]);
+    assert!(matches!(write_depth(&dir.path().join("d.exr"), &depth), Err(SceneError::Core(CoreError::InvalidParameter { .. }))));
+    let rgb = Image::from_vec(1, 1, 3, vec![1.0f32; 3]).unwrap();
+    assert!(matches!(write_depth(&png, &rgb), Err(SceneError::Core(CoreError::Shape { .. }))));
+}

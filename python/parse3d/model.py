@@ -1,18 +1,19 @@
 """Layout networks (ONNX, run by ONNX Runtime inside parse3d's Rust core).
 
 ``LayoutModel(path=None, contract=None, threads=None, ..., camera_height_m=1.6, mode="auto")`` loads a model
-(``path=None``: the bundled one, shipped in the wheel; ``PARSE3D_MODELS`` names another folder holding
+(``path=None``: the bundled one, embedded in the native module; ``PARSE3D_MODELS`` names a folder holding another
 ``layout-1d.onnx``), checks it against its contract (see MODELS.md) and runs the layout pipeline:
-``predict(image)`` returns the fitted room as a dict in parse3d's layout JSON (metric floor polygon in the room
-layout frame of CONVENTIONS.md, heights, HorizonNet ``z0``/``z1``/``uv`` for the aligned panorama);
-``predict_raw(image)`` returns the network outputs by contract role; ``predict_to_folder(image, folder)`` also
-writes the files ``parse3d layout`` writes for one image. Images are ``H x W x 3`` numpy arrays (``uint8``, or
-``float32`` in [0, 1]) or file paths. The GIL is released while the network runs. ``camera_height=`` is a
-deprecated alias of ``camera_height_m=``.
+``predict(image)`` returns the fitted room as a ``parse3d.layout.Layout`` in the frame of the aligned panorama
+(``layout.json``), carrying ``level`` (the room in the level frame of the input, ``layout_level.json``, the frame
+of layout labels), ``aligned_from_input``, ``level_from_input``, ``aligned_from_level`` and the aligned panorama
+(``image``; ``save_glb`` textures with it); ``predict_raw(image)`` returns the network outputs by contract role;
+``predict_to_folder(image, folder)`` also writes the files ``parse3d layout`` writes for one image. Images are
+``H x W x 3`` numpy arrays (``uint8``, or ``float32`` in [0, 1]) or file paths. The GIL is released while the
+network runs. ``camera_height=`` is a deprecated alias of ``camera_height_m=``.
 
 ONNX Runtime is loaded from ``ORT_DYLIB_PATH`` or ``PARSE3D_ORT_LIB``, else from the ``onnxruntime`` wheel
-installed in the same environment (``pip install "onnxruntime>=1.31"``; this module points ``PARSE3D_ORT_LIB`` at
-it), else from the ``.venv`` of a parse3d checkout.
+installed in the same environment (a dependency of parse3d: ``pip install "onnxruntime>=1.31"`` if it is missing;
+this module points ``PARSE3D_ORT_LIB`` at it), else from the ``.venv`` of a parse3d checkout.
 """
 
 import os
@@ -20,12 +21,6 @@ import pathlib
 
 from ._deprecated import renamed_constructor_keyword
 from ._native import infer as _infer
-
-# The bundled model ships inside the wheel (parse3d/models/layout-1d.onnx, a copy of assets/models/); the native
-# lookup reads PARSE3D_MODELS first, so point it there unless the user chose another folder.
-_PACKAGED = pathlib.Path(__file__).resolve().with_name("models")
-if (_PACKAGED / "layout-1d.onnx").is_file():
-    os.environ.setdefault("PARSE3D_MODELS", str(_PACKAGED))
 
 
 def _onnxruntime_library():

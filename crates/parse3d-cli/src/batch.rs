@@ -6,15 +6,15 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use parse3d_infer::pipeline::{LayoutModel, PipelineOptions, StageTimes};
+use parse3d_infer::pipeline::{LayoutModel, ModelSource, PipelineOptions, StageTimes};
 use parse3d_infer::{InferError, Overrides, SessionOptions, result_files};
 
 use crate::inputs::output_names;
 
 /// What a batch runs and where it writes.
 pub struct Batch<'a> {
-    /// The ONNX model.
-    pub model_path: &'a Path,
+    /// The ONNX model (a file or the embedded bundled model).
+    pub model: &'a ModelSource,
     /// How to bind the model to its contract.
     pub overrides: &'a Overrides,
     /// The pipeline's options.
@@ -66,7 +66,7 @@ pub fn run_batch(
     let session = SessionOptions { threads: batch.threads_per_worker, ..SessionOptions::default() };
     // Load (and check) the model once up front so a bad model fails the
     // whole batch with one error instead of once per file.
-    let mut first = Some(LayoutModel::load(batch.model_path, &session, batch.overrides)?);
+    let mut first = Some(LayoutModel::load_source(batch.model, &session, batch.overrides)?);
     let queue = Queue {
         inputs,
         names: output_names(inputs),
@@ -81,7 +81,7 @@ pub fn run_batch(
             s.spawn(move || {
                 let model = match model {
                     Some(m) => Ok(m),
-                    None => LayoutModel::load(batch.model_path, session, batch.overrides),
+                    None => LayoutModel::load_source(batch.model, session, batch.overrides),
                 };
                 match model {
                     Ok(mut m) => work(batch, &mut m, queue, progress),

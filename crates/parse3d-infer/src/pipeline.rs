@@ -41,6 +41,34 @@ use crate::session::{Model, OutputTensor, SessionOptions};
 /// The bundled model's path inside the repository or an installation.
 pub const BUNDLED_MODEL: &str = "assets/models/layout-1d.onnx";
 
+/// The bundled model's bytes, embedded in the program by the `bundled-model`
+/// feature (on by default), so an installed `parse3d` needs no model file.
+#[cfg(feature = "bundled-model")]
+const EMBEDDED_MODEL: Option<&[u8]> = Some(include_bytes!("../../../assets/models/layout-1d.onnx"));
+#[cfg(not(feature = "bundled-model"))]
+const EMBEDDED_MODEL: Option<&[u8]> = None;
+
+/// The name the embedded bundled model goes by in messages and in `ModelInfo::path`.
+pub const EMBEDDED_MODEL_NAME: &str = "<bundled layout-1d.onnx>";
+
+/// Where a layout model comes from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ModelSource {
+    /// An ONNX file.
+    File(PathBuf),
+    /// The bundled model embedded in the program (the `bundled-model` feature).
+    Embedded,
+}
+
+impl std::fmt::Display for ModelSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::File(p) => write!(f, "{}", p.display()),
+            Self::Embedded => f.write_str(EMBEDDED_MODEL_NAME),
+        }
+    }
+}
+
 /// Options of the pipeline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PipelineOptions {
@@ -146,7 +174,33 @@ impl LayoutModel {
     /// and of [`contract::resolve`] (the model fits no contract, or not the one
     /// given or declared).
     pub fn load(path: &Path, session: &SessionOptions, overrides: &Overrides) -> Result<Self, InferError> {
-        let model = Model::load(path, session)?;
+        Self::bind(Model::load(path, session)?, overrides)
+    }
+
+    /// Loads the model of `source` (a file, or the embedded bundled model)
+    /// and checks it against its contract.
+    ///
+    /// # Errors
+    /// Those of [`LayoutModel::load`]; [`InferError::Unavailable`] for
+    /// [`ModelSource::Embedded`] in a build without the `bundled-model` feature.
+    pub fn load_source(
+        source: &ModelSource,
+        session: &SessionOptions,
+        overrides: &Overrides,
+    ) -> Result<Self, InferError> {
+        match source {
+            ModelSource::File(path) => Self::load(path, session, overrides),
+            ModelSource::Embedded => {
+                let bytes = EMBEDDED_MODEL.ok_or_else(|| InferError::Unavailable {
+                    what: "the embedded bundled model".into(),
+                    detail: "this build has no `bundled-model` feature; pass a model file".into(),
+                })?;
+                Self::bind(Model::from_bytes(bytes, Path::new(EMBEDDED_MODEL_NAME), session)?, overrides)
+            }
+        }
+    }
+
+    fn bind(model: Model, overrides: &Overrides) -> Result<Self, InferError> {
         let binding = contract::resolve(model.info(), overrides)?;
         Ok(Self { model, binding, input: Vec::new() })
     }
@@ -310,22 +364,28 @@ impl LayoutModel {
     }
 }
 
-/// Where the bundled layout-1d model is, looking in `PARSE3D_MODELS` (a
-/// folder holding `layout-1d.onnx`; the Python package sets it to the copy
-/// inside the wheel), then for [`BUNDLED_MODEL`] in the current folder and
-/// the folders above it, then beside and above the running program.
+/// Where the bundled layout-1d model is: `layout-1d.onnx` in the folder
+/// `PARSE3D_MODELS` names when it is set (another model under that name; a
+/// folder without it is an error), else the model embedded in the program
+/// (the `bundled-model` feature, on by default), else [`BUNDLED_MODEL`] in
+/// the current folder and the folders above it, then beside and above the
+/// running program.
 ///
 /// # Errors
-/// [`InferError::Unavailable`] when none is found, listing where it looked
-/// and how to pass a model instead.
-pub fn bundled_model() -> Result<PathBuf, InferError> {
+/// [`InferError::Unavailable`] when `PARSE3D_MODELS` holds no
+/// `layout-1d.onnx`, or when no model is embedded and none is found, listing
+/// where it looked and how to pass a model instead.
+pub fn bundled_model() -> Result<ModelSource, InferError> {
     let mut tried = Vec::new();
     if let Some(dir) = std::env::var_os("PARSE3D_MODELS") {
         let p = PathBuf::from(dir).join("layout-1d.onnx");
         if p.is_file() {
-            return Ok(p);
+            return Ok(ModelSource::File(p));
         }
-        tried.push(p.display().to_string());
+        return Err(bundled_model_not_found(&[format!("{} (from PARSE3D_MODELS)", p.display())]));
+    }
+    if EMBEDDED_MODEL.is_some() {
+        return Ok(ModelSource::Embedded);
     }
     let cwd = std::env::current_dir().ok();
     let exe = std::env::current_exe().ok();
@@ -333,12 +393,17 @@ pub fn bundled_model() -> Result<PathBuf, InferError> {
         for dir in start.ancestors() {
             let p = dir.join(BUNDLED_MODEL);
             if p.is_file() {
-                return Ok(p);
+                return Ok(ModelSource::File(p));
             }
         }
         tried.push(format!("{}/**/{BUNDLED_MODEL}", start.display()));
     }
-    Err(InferError::Unavailable {
+    Err(bundled_model_not_found(&tried))
+}
+
+/// The error of [`bundled_model`]: where it looked (`tried`) and how to pass a model instead.
+fn bundled_model_not_found(tried: &[String]) -> InferError {
+    InferError::Unavailable {
         what: "the bundled layout model".into(),
         detail: format!(
             "{BUNDLED_MODEL} was not found (looked at {}); run from a parse3d checkout or installation, set \
@@ -346,5 +411,6 @@ pub fn bundled_model() -> Result<PathBuf, InferError> {
              LayoutModel(path=...)) with a layout-1d or layout-2d ONNX model (see MODELS.md)",
             tried.join(", ")
         ),
-    })
+    }
 }
+

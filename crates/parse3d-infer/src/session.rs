@@ -241,11 +241,22 @@ impl Model {
     /// [`InferError::Runtime`] when its metadata cannot be read.
     pub fn load(path: &Path, options: &SessionOptions) -> Result<Self, InferError> {
         let bytes = std::fs::read(path).map_err(|e| parse3d_core::CoreError::io(path, e))?;
+        Self::from_bytes(&bytes, path, options)
+    }
+
+    /// Loads a model from its ONNX bytes (named `path` in errors and in
+    /// [`ModelInfo::path`]), loading ONNX Runtime first if needed.
+    ///
+    /// # Errors
+    /// Those of [`runtime::environment`] when no runtime loads;
+    /// [`InferError::ModelLoad`] when the bytes are empty or ONNX Runtime
+    /// refuses them; [`InferError::Runtime`] when the metadata cannot be read.
+    pub fn from_bytes(bytes: &[u8], path: &Path, options: &SessionOptions) -> Result<Self, InferError> {
         if bytes.is_empty() {
             return Err(InferError::ModelLoad { path: path.to_path_buf(), detail: "the file is empty".into() });
         }
         let env = runtime::environment()?;
-        let session = build_session(&env, &bytes, options)
+        let session = build_session(&env, bytes, options)
             .map_err(|e| InferError::ModelLoad { path: path.to_path_buf(), detail: e.to_string() })?;
         let info = describe(path, &session)?;
         Ok(Self { session, info })

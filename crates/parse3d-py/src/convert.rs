@@ -37,10 +37,22 @@ pub fn float32_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(Vec<f32>, 
     Err(PyValueError::new_err(format!("{what}: expected a numpy array of float32 or float64")))
 }
 
-/// A mesh from an `N x 3` float vertex array and an `M x 3` integer face array.
-pub fn mesh_of(vertices: &Bound<'_, PyAny>, faces: &Bound<'_, PyAny>) -> PyResult<TriMesh> {
-    TriMesh::new(crate::geometry_cloud::points_of(vertices, "vertices")?, crate::geometry_cloud::faces_of(faces)?)
-        .map_err(core_err)
+/// A mesh from an `N x 3` float vertex array and an `M x 3` integer face array, or read from a mesh file
+/// (`vertices` a path, `faces` None; `.obj`, `.gltf`, `.glb`, `.ply`, `.off`).
+pub fn mesh_of(vertices: &Bound<'_, PyAny>, faces: Option<&Bound<'_, PyAny>>) -> PyResult<TriMesh> {
+    match faces {
+        Some(faces) => TriMesh::new(
+            crate::geometry_cloud::points_of(vertices, "vertices")?,
+            crate::geometry_cloud::faces_of(faces)?,
+        )
+        .map_err(core_err),
+        None => {
+            let path: std::path::PathBuf = vertices.extract().map_err(|_| {
+                PyValueError::new_err("faces: required (an M x 3 integer array) unless vertices is a mesh file path")
+            })?;
+            vertices.py().detach(|| parse3d_core::mesh::load_mesh(&path)).map_err(core_err)
+        }
+    }
 }
 
 /// Rows of three as an `N x 3` numpy array.

@@ -9,17 +9,20 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use parse3d_cloud::emd::{emd_approx, emd_exact};
-use parse3d_cloud::icp::{IcpMode, IcpParams};
+use parse3d_cloud::icp::{IcpMode, IcpParams, IcpResult};
 use parse3d_cloud::metrics;
 use parse3d_cloud::normals::{NormalParams, estimate_normals as estimate_normals_impl};
 use parse3d_cloud::voxel::{GridSpec, occupancy_iou, voxelize as voxelize_impl};
-use parse3d_core::TriMesh;
 use parse3d_core::geometry::transform::to_rows;
 
 use crate::convert::cloud_err;
 
-/// Copies an `N x 3` float32 or float64 array into points.
+/// Copies an `N x 3` float32 or float64 array into points, or reads them from a file path (a point cloud,
+/// `.ply`/`.xyz`/`.txt`/`.pts`, or the vertices of a mesh file; `parse3d_cloud::io::load_points`).
 pub(crate) fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f32; 3]>> {
+    if let Ok(path) = obj.extract::<std::path::PathBuf>() {
+        return obj.py().detach(|| parse3d_cloud::io::load_points(&path)).map_err(cloud_err);
+    }
     let bad_shape = |shape: &[usize]| {
         PyValueError::new_err(format!("{what}: expected an N x 3 array of float32 or float64, found shape {shape:?}"))
     };
@@ -41,7 +44,7 @@ pub(crate) fn points_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f32
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
         return Err(bad_shape(a.shape()));
     }
-    Err(PyValueError::new_err(format!("{what}: expected a numpy array of float32 or float64 (N x 3)")))
+    Err(PyValueError::new_err(format!("{what}: expected an N x 3 numpy array of float32 or float64, or a file path")))
 }
 
 /// The rows of an `N x 3` array, each value mapped by `f`: straight from the buffer when it is C-contiguous (the
@@ -136,31 +139,102 @@ fn estimate_normals<'py>(
     Ok((PyArray2::from_owned_array(py, normals), numpy::PyArray1::from_vec(py, est.scales)))
 }
 
-/// Rigid ICP of `src` onto `dst`; returns `(dst_from_src, rmse)` with
-/// `dst_from_src` a 4 x 4 float64 array and `rmse` the final
-/// correspondence RMSE. `mode` is "point_to_point", "point_to_plane" (target
-/// normals from 6 neighbours) or "translation" (kebab-case "point-to-point"
-/// and "point-to-plane" are accepted too).
+/// The result of `icp`, as Open3D's `RegistrationResult`: the pose, the
+/// fraction of source points with a correspondence, and their RMSE.
+#[pyclass(name = "IcpResult", module = "parse3d._native.geometry", frozen)]
+struct PyIcpResult {
+    inner: IcpResult,
+}
+
+#[pymethods]
+impl PyIcpResult {
+    /// `dst_from_src`, the rigid 4 x 4 float64 pose taking `src` onto `dst`.
+    #[getter]
+    fn dst_from_src<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let flat: Vec<f64> = to_rows(&self.inner.dst_from_src).iter().flatten().copied().collect();
+        let m = Array2::from_shape_vec((4, 4), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(PyArray2::from_owned_array(py, m))
+    }
+
+    /// Fraction of source points with a correspondence within `max_distance` at the final pose (Open3D's
+    /// `fitness`).
+    #[getter]
+    fn fitness(&self) -> f64 {
+        self.inner.fitness
+    }
+
+    /// RMSE of those correspondences, metres (Open3D's `inlier_rmse`).
+    #[getter]
+    fn inlier_rmse(&self) -> f64 {
+        self.inner.rmse
+    }
+
+    /// Number of correspondences at the final pose.
+    #[getter]
+    fn correspondences(&self) -> usize {
+        self.inner.correspondences
+    }
+
+    /// Iterations run.
+    #[getter]
+    fn iterations(&self) -> usize {
+        self.inner.iterations
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "IcpResult(fitness={:.4}, inlier_rmse={:.6}, correspondences={}, iterations={})",
+            self.inner.fitness, self.inner.rmse, self.inner.correspondences, self.inner.iterations
+        )
+    }
+}
+
+/// Rigid ICP of `src` onto `dst` (N x 3 arrays or point files), starting
+/// from `init` (a rigid 4 x 4 `dst_from_src`, identity when omitted).
+/// Returns an `IcpResult` (`dst_from_src`, `fitness`, `inlier_rmse`,
+/// `correspondences`, `iterations`). `mode` is "point-to-point",
+/// "point-to-plane" (target normals from 6 neighbours) or "translation".
 #[pyfunction]
-#[pyo3(signature = (src, dst, mode = "point_to_point", max_distance = 0.05, max_iterations = 30))]
-fn icp<'py>(
-    py: Python<'py>,
-    src: &Bound<'py, PyAny>,
-    dst: &Bound<'py, PyAny>,
+#[pyo3(signature = (src, dst, mode = "point-to-point", max_distance = 0.05, max_iterations = 30, init = None))]
+fn icp(
+    py: Python<'_>,
+    src: &Bound<'_, PyAny>,
+    dst: &Bound<'_, PyAny>,
     mode: &str,
     max_distance: f32,
     max_iterations: usize,
-) -> PyResult<(Bound<'py, PyArray2<f64>>, f64)> {
+    init: Option<PyReadonlyArray2<'_, f64>>,
+) -> PyResult<PyIcpResult> {
     let mode: IcpMode = mode.parse().map_err(cloud_err)?;
     let (src, dst) = (points_of(src, "src")?, points_of(dst, "dst")?);
-    let params = IcpParams { mode, max_correspondence_distance: max_distance, max_iterations, ..Default::default() };
-    let fit = py.detach(|| parse3d_cloud::icp::register(&src, &dst, &params)).map_err(cloud_err)?;
-    let flat: Vec<f64> = to_rows(&fit.dst_from_src).iter().flatten().copied().collect();
-    let m = Array2::from_shape_vec((4, 4), flat).map_err(|e| PyValueError::new_err(e.to_string()))?;
-    Ok((PyArray2::from_owned_array(py, m), fit.rmse))
+    let mut params =
+        IcpParams { mode, max_correspondence_distance: max_distance, max_iterations, ..Default::default() };
+    if let Some(m) = init {
+        params.initial = crate::convert::matrix4(&m, "init")?;
+    }
+    let inner = py.detach(|| parse3d_cloud::icp::register(&src, &dst, &params)).map_err(cloud_err)?;
+    Ok(PyIcpResult { inner })
 }
 
-/// Voxelises the mesh (`vertices` N x 3, `faces` M x 3 integers) on a
+/// Writes points (N x 3) and optional normals (N x 3) atomically: binary PLY
+/// for `.ply`, XYZ text for `.xyz`, `.txt` and `.pts`. Raises ValueError for
+/// another extension or mismatched normals, OSError when the file cannot be
+/// written.
+#[pyfunction]
+#[pyo3(signature = (path, points, normals = None))]
+fn save_cloud(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    points: &Bound<'_, PyAny>,
+    normals: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let pts = points_of(points, "points")?;
+    let normals = normals.map(|n| points_of(n, "normals")).transpose()?;
+    py.detach(|| parse3d_cloud::io::save_points(&path, &pts, normals.as_deref())).map_err(cloud_err)
+}
+
+/// Voxelises the mesh (`vertices` N x 3, `faces` M x 3 integers, or a mesh
+/// file path and `faces=None`) on a
 /// `resolution`³ grid of cubic voxels around its bounds: surface voxels, plus
 /// the interior when `solid`. Returns a bool array of shape
 /// (resolution, resolution, resolution) indexed [x, y, z].
@@ -169,15 +243,13 @@ fn icp<'py>(
 fn voxelize<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
-    faces: &Bound<'py, PyAny>,
+    faces: Option<&Bound<'py, PyAny>>,
     resolution: usize,
     solid: bool,
 ) -> PyResult<Bound<'py, PyArray3<bool>>> {
-    let positions = points_of(vertices, "vertices")?;
-    let triangles = faces_of(faces)?;
+    let mesh = crate::convert::mesh_of(vertices, faces)?;
     let grid = py
         .detach(|| {
-            let mesh = TriMesh::new(positions, triangles)?;
             let spec = GridSpec::around_mesh(&mesh, resolution)?;
             voxelize_impl(&mesh, &spec, solid)
         })
@@ -208,6 +280,8 @@ pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(fscore, m)?)?;
     m.add_function(wrap_pyfunction!(estimate_normals, m)?)?;
     m.add_function(wrap_pyfunction!(icp, m)?)?;
+    m.add_class::<PyIcpResult>()?;
+    m.add_function(wrap_pyfunction!(save_cloud, m)?)?;
     m.add_function(wrap_pyfunction!(voxelize, m)?)?;
     m.add_function(wrap_pyfunction!(voxel_iou, m)?)?;
     Ok(())

@@ -39,7 +39,7 @@ fn load_mesh<'py>(
 fn sample_surface<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
-    faces: &Bound<'py, PyAny>,
+    faces: Option<&Bound<'py, PyAny>>,
     n: usize,
     seed: u64,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
@@ -56,7 +56,7 @@ fn sample_surface<'py>(
 fn sample_poisson_disk<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
-    faces: &Bound<'py, PyAny>,
+    faces: Option<&Bound<'py, PyAny>>,
     n: usize,
     seed: u64,
     init_factor: usize,
@@ -67,24 +67,24 @@ fn sample_poisson_disk<'py>(
 }
 
 /// Renders the depth of a mesh seen by a pinhole camera (OpenCV frame: x
-/// right, y down, looking along +z). Returns a height x width float32 array
-/// of camera-frame z in metres, 0 where nothing is hit. `world_from_camera`
-/// is an optional rigid 4 x 4 pose (identity when omitted); the mesh is in
-/// world coordinates.
+/// right, y down, looking along +z). Returns an `out_hw` = (height, width)
+/// float32 array of camera-frame z in metres, 0 where nothing is hit.
+/// `world_from_camera` is an optional rigid 4 x 4 pose (identity when
+/// omitted); the mesh is in world coordinates.
 #[pyfunction]
-#[pyo3(signature = (vertices, faces, fx, fy, cx, cy, width, height, world_from_camera = None))]
+#[pyo3(signature = (vertices, faces, fx, fy, cx, cy, out_hw, world_from_camera = None))]
 fn render_depth<'py>(
     py: Python<'py>,
     vertices: &Bound<'py, PyAny>,
-    faces: &Bound<'py, PyAny>,
+    faces: Option<&Bound<'py, PyAny>>,
     fx: f64,
     fy: f64,
     cx: f64,
     cy: f64,
-    width: usize,
-    height: usize,
+    out_hw: (usize, usize),
     world_from_camera: Option<PyReadonlyArray2<'py, f64>>,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let (height, width) = out_hw;
     let mesh = mesh_of(vertices, faces)?;
     let camera = Pinhole::new(fx, fy, cx, cy, width, height).map_err(core_err)?;
     let mut view = PinholeView::new(camera);
@@ -97,11 +97,45 @@ fn render_depth<'py>(
     Ok(PyArray2::from_owned_array(py, a))
 }
 
+/// Writes a mesh (`vertices` N x 3, `faces` M x 3 integers, or a mesh file
+/// path with `faces=None`) in the format named by the extension of `path`:
+/// `.obj`, `.ply` (binary) or `.glb` (metres, z up; glb mapped to glTF's y
+/// up). Raises ValueError for another extension or an invalid mesh, OSError
+/// when the file cannot be written.
+#[pyfunction]
+#[pyo3(signature = (path, vertices, faces = None))]
+fn save_mesh(
+    py: Python<'_>,
+    path: std::path::PathBuf,
+    vertices: &Bound<'_, PyAny>,
+    faces: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let mesh = mesh_of(vertices, faces)?;
+    py.detach(|| parse3d_core::mesh::save_mesh(&mesh, &path)).map_err(core_err)
+}
+
+/// Writes a depth map (H x W float32 or float64, metres, 0 = no
+/// measurement) by the extension of `path`: `.png` as 16-bit millimetres
+/// (as `parse3d render` writes and `rgbd-to-cloud --depth-encoding mm`
+/// reads), `.npy` as float32 metres. Raises ValueError for another shape or
+/// extension, OSError when the file cannot be written.
+#[pyfunction]
+fn save_depth(py: Python<'_>, path: std::path::PathBuf, depth: &Bound<'_, PyAny>) -> PyResult<()> {
+    let (values, shape) = crate::convert::float32_array(depth, "depth")?;
+    let [h, w] = shape[..] else {
+        return Err(PyValueError::new_err(format!("depth: expected an H x W array, found shape {shape:?}")));
+    };
+    let img = parse3d_core::Image::from_vec(w, h, 1, values).map_err(core_err)?;
+    py.detach(|| parse3d_scene::rgbd::write_depth(&path, &img)).map_err(scene_err)
+}
+
 /// Adds this file's functions to the `geometry` submodule.
 pub fn add(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(load_mesh, m)?)?;
     m.add_function(wrap_pyfunction!(sample_surface, m)?)?;
     m.add_function(wrap_pyfunction!(sample_poisson_disk, m)?)?;
     m.add_function(wrap_pyfunction!(render_depth, m)?)?;
+    m.add_function(wrap_pyfunction!(save_mesh, m)?)?;
+    m.add_function(wrap_pyfunction!(save_depth, m)?)?;
     Ok(())
 }

@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use parse3d_core::{DEFAULT_CAMERA_HEIGHT_M, Image};
-use parse3d_infer::pipeline::{self, LayoutModel as Inner, PanoResult, PipelineOptions};
+use parse3d_infer::pipeline::{self, LayoutModel as Inner, ModelSource, PanoResult, PipelineOptions};
 use parse3d_infer::{InferError, Overrides, SessionOptions, result_files};
 use parse3d_layout::fit_overrides::FitOverrides;
 use nalgebra::Rotation3;
@@ -90,12 +90,12 @@ impl LayoutModel {
         let room = FitOverrides::parse(mode, camera_height_m).map_err(layout_err)?;
         let options =
             PipelineOptions { align, flip_tta, ..PipelineOptions::default() }.with_room(&room).map_err(infer_err)?;
-        let path = match path {
-            Some(p) => p,
+        let source = match path {
+            Some(p) => ModelSource::File(p),
             None => pipeline::bundled_model().map_err(infer_err)?,
         };
         let session = SessionOptions { threads, ..SessionOptions::default() };
-        let inner = py.detach(|| Inner::load(&path, &session, &overrides)).map_err(infer_err)?;
+        let inner = py.detach(|| Inner::load_source(&source, &session, &overrides)).map_err(infer_err)?;
         Ok(Self { inner: Mutex::new(inner), options })
     }
 

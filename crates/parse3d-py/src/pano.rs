@@ -41,8 +41,12 @@ fn image_of<T: numpy::Element + Copy>(arr: &PyReadonlyArrayDyn<'_, T>, what: &st
     Ok((img, flat))
 }
 
-/// Reads a `uint8` or `float32` numpy image.
+/// Reads a `uint8` or `float32` numpy image, or an image file (PNG or JPEG, read as `H x W x 3` `uint8`).
 fn any_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<AnyImage> {
+    if let Ok(path) = obj.extract::<std::path::PathBuf>() {
+        let img = obj.py().detach(|| parse3d_core::image::load_rgb8(&path)).map_err(crate::convert::core_err)?;
+        return Ok(AnyImage::U8(img, false));
+    }
     if let Ok(arr) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
         let (img, flat) = image_of(&arr, what)?;
         return Ok(AnyImage::U8(img, flat));
@@ -51,7 +55,7 @@ fn any_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<AnyImage> {
         let (img, flat) = image_of(&arr, what)?;
         return Ok(AnyImage::F32(img, flat));
     }
-    Err(PyValueError::new_err(format!("{what}: expected a numpy array of dtype uint8 or float32")))
+    Err(PyValueError::new_err(format!("{what}: expected a numpy array of dtype uint8 or float32, or an image file path")))
 }
 
 /// An [`Image`] as a numpy array, `H x W` when `flat` (one channel) else `H x W x C`.
@@ -202,12 +206,12 @@ fn c2e<'py>(py: Python<'py>, faces: Vec<Bound<'py, PyAny>>, out_hw: (usize, usiz
     Err(PyValueError::new_err("faces: all six faces must have the same dtype (uint8 or float32)"))
 }
 
-/// Checks a panorama size.
-fn check_size(w: usize, h: usize) -> PyResult<()> {
+/// Checks a panorama size `(height, width)` and returns `(width, height)`.
+fn check_size((h, w): (usize, usize)) -> PyResult<(usize, usize)> {
     if w == 0 || h == 0 {
-        return Err(PyValueError::new_err(format!("panorama size must be at least 1x1, got {w}x{h}")));
+        return Err(PyValueError::new_err(format!("pano_hw: the panorama must be at least 1 x 1, got ({h}, {w})")));
     }
-    Ok(())
+    Ok((w, h))
 }
 
 /// Copies an `N x K` array-like of numbers (converted to float64), checking `K`.
@@ -222,16 +226,14 @@ fn rows_of(obj: &Bound<'_, PyAny>, k: usize, what: &str) -> PyResult<Vec<f64>> {
     Ok(a.iter().copied().collect())
 }
 
-/// Maps each row of `obj` (an `N x K_in` array-like named `what`, of a `w x h`
-/// panorama) to `K_out` numbers, after checking the size and the shape.
+/// Maps each row of `obj` (an `N x K_in` array-like named `what`) to `K_out` numbers, after checking the
+/// shape.
 fn map_rows<'py>(
     py: Python<'py>,
     (obj, what): (&Bound<'py, PyAny>, &str),
-    (w, h): (usize, usize),
     (k_in, k_out): (usize, usize),
     f: impl Fn(&[f64], &mut [f64]),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    check_size(w, h)?;
     let values = rows_of(obj, k_in, what)?;
     let n = values.len() / k_in;
     let mut out = vec![0.0; n * k_out];
@@ -244,58 +246,66 @@ fn map_rows<'py>(
 }
 
 /// Unit rays (`N x 3`) of continuous pixels `px` (`N x 2`, columns `px, py`;
-/// integers are pixel centres) of a `w x h` panorama (CONVENTIONS.md).
+/// integers are pixel centres) of a panorama of `pano_hw` = (height, width)
+/// (CONVENTIONS.md).
 #[pyfunction]
-fn px_to_ray<'py>(py: Python<'py>, px: &Bound<'py, PyAny>, w: usize, h: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    map_rows(py, (px, "px"), (w, h), (2, 3), |p, o| o.copy_from_slice(&equirect::ray_from_px(p[0], p[1], w, h)))
+fn px_to_ray<'py>(
+    py: Python<'py>,
+    px: &Bound<'py, PyAny>,
+    pano_hw: (usize, usize),
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (w, h) = check_size(pano_hw)?;
+    map_rows(py, (px, "px"), (2, 3), |p, o| o.copy_from_slice(&equirect::ray_from_px(p[0], p[1], w, h)))
 }
 
-/// Continuous pixels (`N x 2`, `px` in [−0.5, w − 0.5)) of rays (`N x 3`, any
-/// non-zero length) in a `w x h` panorama.
+/// Continuous pixels (`N x 2`, `px` in [−0.5, width − 0.5)) of rays (`N x 3`,
+/// any non-zero length) in a panorama of `pano_hw` = (height, width).
 #[pyfunction]
 fn ray_to_px<'py>(
     py: Python<'py>,
     rays: &Bound<'py, PyAny>,
-    w: usize,
-    h: usize,
+    pano_hw: (usize, usize),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    map_rows(py, (rays, "rays"), (w, h), (3, 2), |r, o| {
+    let (w, h) = check_size(pano_hw)?;
+    map_rows(py, (rays, "rays"), (3, 2), |r, o| {
         let (x, y) = equirect::px_from_ray([r[0], r[1], r[2]], w, h);
         o[0] = x;
         o[1] = y;
     })
 }
 
-/// Longitude and latitude in radians (`N x 2`) of continuous pixels (`N x 2`).
+/// Longitude and latitude in radians (`N x 2`) of continuous pixels (`N x 2`)
+/// of a panorama of `pano_hw` = (height, width).
 #[pyfunction]
 fn px_to_lonlat<'py>(
     py: Python<'py>,
     px: &Bound<'py, PyAny>,
-    w: usize,
-    h: usize,
+    pano_hw: (usize, usize),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    map_rows(py, (px, "px"), (w, h), (2, 2), |p, o| {
+    let (w, h) = check_size(pano_hw)?;
+    map_rows(py, (px, "px"), (2, 2), |p, o| {
         o[0] = equirect::lon_from_px(p[0], w);
         o[1] = equirect::lat_from_py(p[1], h);
     })
 }
 
 /// Continuous pixels (`N x 2`, not wrapped) of longitudes and latitudes in
-/// radians (`N x 2`).
+/// radians (`N x 2`) in a panorama of `pano_hw` = (height, width).
 #[pyfunction]
 fn lonlat_to_px<'py>(
     py: Python<'py>,
     lonlat: &Bound<'py, PyAny>,
-    w: usize,
-    h: usize,
+    pano_hw: (usize, usize),
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    map_rows(py, (lonlat, "lonlat"), (w, h), (2, 2), |p, o| {
+    let (w, h) = check_size(pano_hw)?;
+    map_rows(py, (lonlat, "lonlat"), (2, 2), |p, o| {
         o[0] = equirect::px_from_lon(p[0], w);
         o[1] = equirect::py_from_lat(p[1], h);
     })
 }
 
-/// Aligns the panorama `img` (`H x W x 3` or `H x W` `uint8`, `W = 2H`) to
+/// Aligns the panorama `img` (`H x W x 3` or `H x W` `uint8`, `W = 2H`, or
+/// an image file path) to
 /// its Manhattan frame. Returns `(aligned, rotation, vanishing_points)`: the
 /// rotated panorama, the 3x3 `aligned_from_input` rotation (aligned ray =
 /// R · input ray) and the three unit vanishing directions in the input frame

@@ -179,7 +179,7 @@ fn fitting_cost<'py>(
     mask: &Bound<'py, PyAny>,
     camera: &Bound<'py, PyDict>,
     vertices: &Bound<'py, PyAny>,
-    faces: &Bound<'py, PyAny>,
+    faces: Option<&Bound<'py, PyAny>>,
     world_from_model: PyReadonlyArray2<'py, f64>,
     weights: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -297,7 +297,7 @@ fn compose<'py>(
             .iter()
             .position(|r| r.id == id)
             .ok_or_else(|| PyValueError::new_err(format!("candidates[{k}]: region {id} is not an id of `regions`")))?;
-        meshes.push(mesh_of(&get("vertices")?, &get("faces")?)?);
+        meshes.push(mesh_of(&get("vertices")?, Some(&get("faces")?))?);
         let m: PyReadonlyArray2<'_, f64> = get("world_from_model")?.call_method1("astype", ("float64",))?.extract()?;
         places.push((region, matrix4(&m, "world_from_model")?));
     }

@@ -94,7 +94,7 @@ pub struct Args {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let overrides = args.model_args.overrides()?;
     let model = match &args.model {
-        Some(p) => p.clone(),
+        Some(p) => pipeline::ModelSource::File(p.clone()),
         None => pipeline::bundled_model()?,
     };
     let inputs = collect_inputs(&args.images)?;
@@ -120,7 +120,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.inc(1);
     };
     let batch = Batch {
-        model_path: &model,
+        model: &model,
         overrides: &overrides,
         options: &options,
         workers,

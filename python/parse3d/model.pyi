@@ -1,10 +1,12 @@
 """Type stubs of parse3d.model (see model.py)."""
 
 from os import PathLike
-from typing import Any, Dict, Optional, Tuple, Union
+from typing import Dict, Optional, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
+
+from .layout import Layout
 
 ImageLike = Union[npt.NDArray[np.uint8], npt.NDArray[np.float32], str, "PathLike[str]"]
 
@@ -32,16 +34,18 @@ class LayoutModel:
     @property
     def input_shape(self) -> Tuple[int, int, int, int]:
         """The input shape ``(1, C, H, W)`` the model is fed."""
-    def predict(self, image: ImageLike) -> Dict[str, Any]:
-        """The fitted room of a panorama, as parse3d's layout JSON (a dict)."""
+    def predict(self, image: ImageLike) -> Layout:
+        """The fitted room of a panorama, in the frame of the aligned panorama, with its frames (``level``, the
+        room in the level frame of the input; ``aligned_from_input``, ...) and the aligned panorama."""
     def predict_raw(
         self, image: ImageLike, line_map: Optional[ImageLike] = None, flip_tta: bool = False
     ) -> Dict[str, npt.NDArray[np.float32]]:
         """The network outputs by contract role (heat maps as probabilities)."""
     def predict_to_folder(
         self, image: ImageLike, folder: Union[str, "PathLike[str]"], save_raw: bool = False
-    ) -> Dict[str, Any]:
+    ) -> Layout:
         """``predict``, also writing the files ``parse3d layout`` writes for one image into ``folder``
-        (aligned.png, layout.json, layout.glb, overlay.png, align.json; with ``save_raw`` the outputs as .npy)."""
+        (aligned.png, align.json, layout.json, layout_level.json, level.png when tilted, layout.glb, overlay.png;
+        with ``save_raw`` the outputs as .npy)."""
 
 __all__ = ["LayoutModel"]

@@ -140,11 +140,16 @@ def stub_class(node):
 
 
 def stub_api(tree):
-    """``{name: (kind, details)}`` of a parsed stub's public functions and classes (aliases and constants aside)."""
+    """``{name: (kind, details)}`` of a parsed stub's public functions and classes (aliases and constants aside).
+    An ``@overload``-ed function is ``("overloads", [params of each overload])``."""
     api = {}
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and _public(node.name):
-            api[node.name] = ("function", _stub_params(node, drop_first=False))
+            params = _stub_params(node, drop_first=False)
+            if "overload" in _decorators(node):
+                api.setdefault(node.name, ("overloads", []))[1].append(params)
+            else:
+                api[node.name] = ("function", params)
         elif isinstance(node, ast.ClassDef) and _public(node.name):
             api[node.name] = ("class", stub_class(node))
     return api
@@ -171,7 +176,13 @@ def _compare_members(where, native, stub):
         problems.append(f"{where}.{name}: in the stub, not in the native module")
     for name in sorted(native.keys() & stub.keys()):
         (nk, nd), (sk, sd) = native[name], stub[name]
-        if nk != sk:
+        if nk == "function" and sk == "overloads":
+            # Overloads narrow the types (e.g. on a flag): each takes the native parameters by name (a flag may
+            # turn keyword-only or lose its default), and one of them is the native signature exactly.
+            names = tuple(p[0] for p in nd)
+            if any(tuple(p[0] for p in o) != names for o in sd) or nd not in sd:
+                problems.append(f"{where}.{name}: native {_show(nd)} vs overloads {', '.join(map(_show, sd))}")
+        elif nk != sk:
             problems.append(f"{where}.{name}: native {nk}, stub {sk}")
         elif nk == "class":
             problems += _compare_members(f"{where}.{name}", nd, sd)
@@ -233,14 +244,14 @@ def test_drift_is_detected():
     new_default = copy.deepcopy(tree)
     _function(new_default, "corners").args.defaults[0] = ast.Constant(2048)
     (problem,) = drift("layout", new_default)
-    assert problem.startswith("layout.Layout.corners: native") and "width[POSITIONAL_OR_KEYWORD]=2048" in problem
+    assert problem.startswith("layout.Layout.corners: native") and "pano_hw[POSITIONAL_OR_KEYWORD]=2048" in problem
 
     keyword_only = copy.deepcopy(tree)
     fn = _function(keyword_only, "evaluate")
     fn.args.kwonlyargs, fn.args.kw_defaults = fn.args.args[2:], fn.args.defaults
     fn.args.args, fn.args.defaults = fn.args.args[:2], []
     (problem,) = drift("layout", keyword_only)
-    assert "width[KEYWORD_ONLY]=1024" in problem
+    assert "pano_hw[KEYWORD_ONLY]=Ellipsis" in problem
 
     missing = copy.deepcopy(tree)
     missing.body = [n for n in missing.body if not (isinstance(n, ast.FunctionDef) and n.name == "fit_2d")]

@@ -139,11 +139,13 @@ def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: fl
             return reg.registration_icp(s, target, max_d, np.eye(4), est, criteria)
 
         t_peer, r_peer = median_time(peer, repeat)
-        t_ours, (t_mat, rmse) = median_time(
-            lambda: p3d.geometry.icp(src, dst, mode=mode, max_distance=max_d, max_iterations=iters), repeat
+        t_ours, ours = median_time(
+            lambda: p3d.geometry.icp(src, dst, mode=mode.replace("_", "-"), max_distance=max_d, max_iterations=iters),
+            repeat,
         )
-        acc = (f"final rmse: open3d {r_peer.inlier_rmse:.5f}, parse3d {rmse:.5f}; "
-               f"{error(np.asarray(r_peer.transformation), t_mat)}")
+        acc = (f"final rmse: open3d {r_peer.inlier_rmse:.5f}, parse3d {ours.inlier_rmse:.5f}; fitness: open3d "
+               f"{r_peer.fitness:.4f}, parse3d {ours.fitness:.4f}; "
+               f"{error(np.asarray(r_peer.transformation), ours.dst_from_src)}")
         note = " (both times include the target normals)" if mode == "point_to_plane" else ""
         report(f"ICP {mode}, {name}", "open3d", t_peer, t_ours, acc + note)
 
@@ -308,7 +310,7 @@ def case_render(p3d, repeat):
             return np.where(np.isfinite(t_hit), t_hit, 0.0).astype(np.float32)
 
         t_peer, d_peer = median_time(peer, repeat)
-        t_ours, d_ours = median_time(lambda: p3d.geometry.render_depth(v, f, fx, fx, cx, cy, w, h), repeat)
+        t_ours, d_ours = median_time(lambda: p3d.geometry.render_depth(v, f, fx, fx, cx, cy, (h, w)), repeat)
         both = (d_peer > 0) & (d_ours > 0)
         acc = (f"max |depth diff| on {both.sum()} pixels hit by both: {np.abs(d_peer - d_ours)[both].max():.2e} m; "
                f"{((d_peer > 0) != (d_ours > 0)).sum()} pixels hit by one only")

@@ -43,7 +43,8 @@ class Layout:
         """3 x 3 pure yaw about the vertical, from ``level`` to this layout."""
     @property
     def level(self) -> Layout:
-        """The same room in the level frame of the input (itself for a layout without frames)."""
+        """The same room in the level frame of the input, with ``pano_hw`` but no frames of its own (itself for a
+        layout without frames)."""
     @property
     def image(self) -> npt.NDArray[np.uint8] | None:
         """The (aligned) H x W x 3 panorama the layout was fitted on, or None."""

@@ -142,10 +142,10 @@ def aligned_room(seed: int, max_tilt_deg: float = 10.0, width: int = 1024):
     except ValueError:
         return None
     h = width // 2
-    level_rays = pano.px_to_ray(np.asarray(room["corners"], dtype=np.float64), width, h)
+    level_rays = pano.px_to_ray(np.asarray(room["corners"], dtype=np.float64), (h, width))
     input_rays = level_rays @ np.asarray(room["level_from_input"])  # rows: L^T r
     aligned_rays = input_rays @ np.asarray(aligned_from_input).T  # rows: R r
-    return aligned, pano.ray_to_px(aligned_rays, width, h)
+    return aligned, pano.ray_to_px(aligned_rays, (h, width))
 
 
 def _cache_item(args):

@@ -79,9 +79,9 @@ def synthetic(parse3d, model, out, n, extra=()):
             continue
         with open(align_path) as f:
             rotation = np.asarray(json.load(f)["rotation"], dtype=np.float64)
-        rays = pano.px_to_ray(np.asarray(room["corners"], dtype=np.float64), 1024, 512)
+        rays = pano.px_to_ray(np.asarray(room["corners"], dtype=np.float64), (512, 1024))
         rays = rays @ np.asarray(room["level_from_input"]) @ rotation.T
-        np.savetxt(os.path.join(gt_dir, stem + ".txt"), pano.ray_to_px(rays, 1024, 512), fmt="%.3f")
+        np.savetxt(os.path.join(gt_dir, stem + ".txt"), pano.ray_to_px(rays, (512, 1024)), fmt="%.3f")
     pred_dir = os.path.join(out, "synthetic", "pred")
     found = _collect_predictions(layout_out, pred_dir, rooms)
     result = _eval(parse3d, pred_dir, gt_dir)

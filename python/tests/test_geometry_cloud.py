@@ -67,12 +67,14 @@ def test_icp_recovers_a_rigid_motion():
     c, s = np.cos(0.03), np.sin(0.03)
     rot = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
     src = ((dst - np.array([0.02, -0.01, 0.01])) @ rot).astype(np.float32)  # src = R^T (dst - t)
-    for mode in ("point_to_point", "point_to_plane"):
-        t, rmse = geometry.icp(src, dst, mode=mode, max_distance=0.2, max_iterations=100)
+    for mode in ("point-to-point", "point-to-plane"):
+        fit = geometry.icp(src, dst, mode=mode, max_distance=0.2, max_iterations=100)
+        t = fit.dst_from_src
         assert t.shape == (4, 4) and t.dtype == np.float64
         np.testing.assert_allclose(t[:3, :3], rot, atol=2e-3)
         np.testing.assert_allclose(t[:3, 3], [0.02, -0.01, 0.01], atol=2e-3)
-        assert rmse < 0.01
+        assert fit.inlier_rmse < 0.01 and fit.fitness == 1.0 and fit.correspondences == len(src)
+        assert 1 <= fit.iterations <= 100
     with pytest.raises(ValueError, match="mode"):
         geometry.icp(src, dst, mode="nope")
     with pytest.raises(ValueError, match="correspondences"):
@@ -110,3 +112,40 @@ def test_bad_point_arrays_raise_value_error():
         geometry.chamfer(nan, good)
     with pytest.raises(ValueError):
         geometry.chamfer([[0, 0, 0]], good)
+
+
+def test_icp_starts_from_init_and_reports_the_fitness():
+    rng = np.random.default_rng(3)
+    dst = rng.uniform(-1, 1, size=(3000, 3)).astype(np.float32)
+    dst[:, 2] = 0.3 * np.sin(2 * dst[:, 0])
+    # A shift of 0.5 m is ten times max_distance: from the identity ICP stops far from it, from init it converges.
+    src = (dst - np.array([0.5, 0.0, 0.0])).astype(np.float32)
+    assert abs(geometry.icp(src, dst, max_distance=0.05).dst_from_src[0, 3] - 0.5) > 0.1
+    init = np.eye(4)
+    init[0, 3] = 0.48
+    fit = geometry.icp(src, dst, max_distance=0.05, init=init)
+    np.testing.assert_allclose(fit.dst_from_src[:3, 3], [0.5, 0.0, 0.0], atol=1e-3)
+    assert fit.fitness > 0.99
+    # Half the source moved far away: only the other half finds a correspondence.
+    far = src.copy()
+    far[: len(far) // 2] += np.float32(5.0)
+    half = geometry.icp(far, dst, max_distance=0.05, init=fit.dst_from_src)
+    assert half.fitness == pytest.approx(0.5, abs=0.01)
+    assert "fitness=" in repr(half)
+    with pytest.raises(ValueError, match="init"):
+        geometry.icp(src, dst, init=np.eye(3))
+
+
+def test_points_from_files_and_save_cloud(tmp_path):
+    pts = np.random.default_rng(0).random((50, 3), dtype=np.float32)
+    normals = np.tile(np.array([[0, 0, 1]], np.float32), (50, 1))
+    for name in ("c.ply", "c.xyz"):
+        geometry.save_cloud(tmp_path / name, pts, normals)
+        assert geometry.chamfer(str(tmp_path / name), pts) == pytest.approx(0.0, abs=1e-5)
+        assert geometry.chamfer(tmp_path / name, pts + np.float32(0.1)) > 0.1
+    with pytest.raises(ValueError):
+        geometry.save_cloud(tmp_path / "c.obj", pts)
+    with pytest.raises(ValueError):
+        geometry.save_cloud(tmp_path / "c.ply", pts, normals[:3])
+    with pytest.raises(OSError):
+        geometry.chamfer(tmp_path / "missing.ply", pts)

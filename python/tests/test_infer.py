@@ -97,14 +97,56 @@ def test_bad_images_are_value_errors():
         model.predict(np.zeros((480, 640, 3), np.uint8))
 
 
-def test_bundled_model_is_packaged_and_runs():
+REPO = pathlib.Path(__file__).resolve().parents[2]
+SAMPLE = REPO / "assets" / "samples" / "room.png"
+
+
+def test_bundled_model_is_embedded_and_predict_returns_a_layout_with_its_frames():
     model = parse3d.LayoutModel()
     assert model.contract == "layout-1d"
     assert model.input_shape == (1, 3, 512, 1024)
-    sample = pathlib.Path(__file__).resolve().parents[2] / "assets" / "samples" / "room.png"
-    room = model.predict(str(sample))
-    assert len(room["uv"]) >= 8 and len(room["uv"]) % 2 == 0
-    assert room["z0"] > 0 > room["z1"]
+    room = model.predict(str(SAMPLE))
+    assert isinstance(room, parse3d.layout.Layout)
+    assert room.pano_hw == (512, 1024) and room.image.shape == (512, 1024, 3)
+    doc = json.loads(room.to_json())
+    assert len(doc["uv"]) >= 8 and len(doc["uv"]) % 2 == 0
+    assert doc["z0"] > 0 > doc["z1"]
+    # aligned_from_level is a pure yaw, and the rotations compose.
+    a, l, al = room.aligned_from_input, room.level_from_input, room.aligned_from_level
+    np.testing.assert_allclose(al @ l, a, atol=1e-9)
+    np.testing.assert_allclose(al[2], [0, 0, 1], atol=1e-9)
+    np.testing.assert_allclose(al[:, 2], [0, 0, 1], atol=1e-9)
+    # The level room is the aligned one turned back by that yaw: p_level = al^T p_aligned.
+    level = room.level
+    assert isinstance(level, parse3d.layout.Layout) and level.pano_hw == (512, 1024) and level.image is None
+    np.testing.assert_allclose(level.floor_xy_m, room.floor_xy_m @ al[:2, :2], atol=1e-9)
+    assert level.wall_count == room.wall_count and level.ceiling_z_m == room.ceiling_z_m
+    # The sample's label is in the level frame: evaluate scores a prediction there by default.
+    label = REPO / "assets" / "samples" / "room_label_cor.txt"
+    in_level = layout_iou3d(room, label)
+    in_aligned = layout_iou3d(room, label, gt_frame="aligned")
+    assert in_level >= 90.0, (in_level, in_aligned)
+    assert in_aligned < in_level - 5.0, (in_level, in_aligned)
+    assert layout_iou3d(room.level, label) == pytest.approx(in_level)
+
+
+def layout_iou3d(pred, gt, **kwargs):
+    return parse3d.layout.evaluate(pred, gt, **kwargs)["iou3d"]
+
+
+def test_predict_takes_an_array_like_a_path_and_save_glb_textures_with_the_panorama(tmp_path):
+    model = parse3d.LayoutModel(align=False)
+    image = parse3d.io.read_image(SAMPLE)
+    room = model.predict(image)
+    assert room.to_json() == model.predict(str(SAMPLE)).to_json()
+    np.testing.assert_array_equal(room.image, image)
+    # Without alignment every frame is the input's.
+    np.testing.assert_array_equal(room.aligned_from_input, np.eye(3))
+    np.testing.assert_array_equal(room.level.floor_xy_m, room.floor_xy_m)
+    room.save_glb(tmp_path / "textured.glb")
+    room.level.save_glb(tmp_path / "plain.glb")
+    textured, plain = (tmp_path / "textured.glb").stat().st_size, (tmp_path / "plain.glb").stat().st_size
+    assert textured > plain + 10_000, (textured, plain)
 
 
 def test_camera_height_is_a_deprecated_alias_of_camera_height_m():
@@ -121,13 +163,17 @@ def test_camera_height_is_a_deprecated_alias_of_camera_height_m():
 
 def test_predict_to_folder_writes_the_cli_files(tmp_path):
     model = parse3d.LayoutModel(camera_height_m=2.0)
-    sample = pathlib.Path(__file__).resolve().parents[2] / "assets" / "samples" / "room.png"
-    room = model.predict_to_folder(str(sample), tmp_path / "room", save_raw=True)
-    assert room == model.predict(str(sample))
-    for name in ("aligned.png", "align.json", "layout.json", "layout.glb", "overlay.png", "boundary.npy"):
+    room = model.predict_to_folder(str(SAMPLE), tmp_path / "room", save_raw=True)
+    assert room.to_json() == model.predict(str(SAMPLE)).to_json()
+    for name in ("aligned.png", "align.json", "layout.json", "layout_level.json", "layout.glb", "overlay.png"):
         assert (tmp_path / "room" / name).is_file(), name
-    assert json.loads((tmp_path / "room" / "layout.json").read_text()) == room
-    assert room["camera_height_m"] == 2.0
-    assert json.loads((tmp_path / "room" / "align.json").read_text())["input"] == str(sample)
+    assert any((tmp_path / "room").rglob("*.npy"))
+    assert json.loads((tmp_path / "room" / "layout.json").read_text()) == json.loads(room.to_json())
+    level = json.loads((tmp_path / "room" / "layout_level.json").read_text())
+    assert level == json.loads(room.level.to_json())
+    assert room.camera_height_m == 2.0
+    align = json.loads((tmp_path / "room" / "align.json").read_text())
+    assert align["input"] == str(SAMPLE)
+    np.testing.assert_allclose(align["aligned_from_input"], room.aligned_from_input, atol=1e-12)
     with pytest.raises(OSError):
-        model.predict_to_folder(str(sample), tmp_path / "room" / "layout.json" / "below")
+        model.predict_to_folder(str(SAMPLE), tmp_path / "room" / "layout.json" / "below")

@@ -62,16 +62,16 @@ def test_properties_of_a_box():
 
 def test_corners_round_trip():
     room = box_layout()
-    corners = room.corners(1024, 512)
+    corners = room.corners((512, 1024))
     assert corners.shape == (8, 2)
     # Ceiling corners above the horizon, floor corners below, in column order.
     assert (corners[0::2, 1] < 255.5).all() and (corners[1::2, 1] > 255.5).all()
-    back = layout.Layout.from_corners(corners, 1024, 512, camera_height_m=CAMERA_H)
+    back = layout.Layout.from_corners(corners, (512, 1024), camera_height_m=CAMERA_H)
     np.testing.assert_allclose(back.floor_xy_m, room.floor_xy_m, atol=1e-9)
     assert back.ceiling_z_m == pytest.approx(CEILING_Z, abs=1e-9)
-    np.testing.assert_allclose(back.corners(1024, 512), corners, atol=1e-9)
+    np.testing.assert_allclose(back.corners((512, 1024)), corners, atol=1e-9)
     # The camera height sets the scale only.
-    scaled = layout.Layout.from_corners(corners, 1024, 512, camera_height_m=2 * CAMERA_H)
+    scaled = layout.Layout.from_corners(corners, (512, 1024), camera_height_m=2 * CAMERA_H)
     assert scaled.floor_area_m2 == pytest.approx(4 * room.floor_area_m2)
 
 
@@ -109,6 +109,23 @@ def test_fit_1d_recovers_a_box_room():
         layout.fit_1d(bon.astype(np.int64), cor)
 
 
+def test_fit_takes_the_networks_batched_outputs():
+    bon, cor = box_signals(1024)
+    plain = layout.fit_1d(bon, cor).floor_xy_m
+    # The shapes LayoutModel.predict_raw returns: boundary [1, 2, W], corner [1, 1, W].
+    np.testing.assert_array_equal(layout.fit_1d(bon[None], cor[None, None]).floor_xy_m, plain)
+    np.testing.assert_array_equal(layout.fit_1d(bon[None], cor).floor_xy_m, plain)
+    with pytest.raises(ValueError, match=r"bon: expected the outputs of one panorama .*\[2, 2, 1024\]"):
+        layout.fit_1d(np.stack([bon, bon]), cor)
+    with pytest.raises(ValueError, match=r"cor: .*\[3, 1, 1024\]"):
+        layout.fit_1d(bon, np.stack([cor[None]] * 3))
+    edges, corners = box_maps(64, 128)
+    room = layout.fit_2d(edges, corners, mode="cuboid").floor_xy_m
+    np.testing.assert_array_equal(layout.fit_2d(edges[None], corners[None, None], mode="cuboid").floor_xy_m, room)
+    with pytest.raises(ValueError, match=r"edges: .*\[2, 3, 64, 128\]"):
+        layout.fit_2d(np.stack([edges, edges]), corners)
+
+
 def test_camera_height_is_a_deprecated_alias_of_camera_height_m():
     bon, cor = box_signals(1024)
     new = layout.fit_1d(bon, cor, camera_height_m=2 * CAMERA_H)
@@ -133,26 +150,33 @@ def test_camera_height_is_a_deprecated_alias_of_camera_height_m():
         assert inspect.signature(getattr(layout, name)) == inspect.signature(getattr(parse3d._native.layout, name))
 
 
-def test_fit_2d_from_maps_built_from_the_box():
-    h, w = 128, 256
+def box_maps(h, w):
+    """LayoutNet-style (edges 3 x H x W, corners H x W) maps of the box room."""
     room = box_layout()
-    labels = room.label_map(h, w)
+    labels = room.label_map((h, w))
     edges = np.zeros((3, h, w), np.float32)
     # Ceiling-wall and floor-wall boundaries from the label map's transitions.
     edges[1, 1:, :] = (labels[1:, :] != labels[:-1, :]) & (labels[:-1, :] == 0)
     edges[2, 1:, :] = (labels[1:, :] != labels[:-1, :]) & (labels[1:, :] == 2)
     corners = np.zeros((h, w), np.float32)
-    for px, py in room.corners(w, h):
+    for px, py in room.corners((h, w)):
         corners[int(round(py)) % h, int(round(px)) % w] = 1.0
+    return edges, corners
+
+
+def test_fit_2d_from_maps_built_from_the_box():
+    h, w = 128, 256
+    room = box_layout()
+    edges, corners = box_maps(h, w)
     fit = layout.fit_2d(edges, corners, mode="cuboid", camera_height_m=CAMERA_H)
     assert fit.wall_count == 4
-    assert layout.evaluate(fit, room, w, h)["iou2d"] > 80.0
+    assert layout.evaluate(fit, room, (h, w))["iou2d"] > 80.0
 
 
 def test_maps_and_json():
     room = box_layout()
-    depth = room.depth_map(64, 128)
-    labels = room.label_map(64, 128)
+    depth = room.depth_map((64, 128))
+    labels = room.label_map((64, 128))
     assert depth.shape == (64, 128) and depth.dtype == np.float32
     assert labels.shape == (64, 128) and labels.dtype == np.uint8
     assert (depth > 0).all() and np.isfinite(depth).all()

@@ -38,7 +38,7 @@ def test_fit_recovers_a_type0_layout():
     assert (seg == FRONT).sum() == 40 * 40
     assert seg[40, 50] == FRONT and seg[5, 50] == CEILING and seg[75, 50] == FLOOR
     assert seg[40, 5] == LEFT and seg[40, 95] == RIGHT
-    np.testing.assert_array_equal(layout.perspective_segmentation(0, fit["keypoints"], H, W), seg)
+    np.testing.assert_array_equal(layout.perspective_segmentation(0, fit["keypoints"], (H, W)), seg)
 
 
 def test_forced_room_type_reads_its_channels():
@@ -52,7 +52,7 @@ def test_forced_room_type_reads_its_channels():
 
 
 def test_evaluate_perspective():
-    seg = layout.perspective_segmentation(0, TYPE0, H, W)
+    seg = layout.perspective_segmentation(0, TYPE0, (H, W))
     m = layout.evaluate_perspective(TYPE0, 0, seg, TYPE0, 0, seg)
     assert m == {"keypoint_error": 0.0, "pixel_error": 0.0, "semantic_pixel_error": 0.0, "same_type": True}
     # Relabelled surfaces: the toolkit's matched pixel error ignores label values.
@@ -63,7 +63,7 @@ def test_evaluate_perspective():
     m = layout.evaluate_perspective(TYPE0 + [0.0, 3.0], 0, seg, TYPE0, 0, seg)
     assert m["keypoint_error"] == pytest.approx(100 * 3 / np.hypot(W, H))
     # Another type: 2 keypoints against 8 costs 1/3 for each missing one.
-    seg9 = layout.perspective_segmentation(9, [[0.0, 60.0], [99.0, 70.0]], H, W)
+    seg9 = layout.perspective_segmentation(9, [[0.0, 60.0], [99.0, 70.0]], (H, W))
     m = layout.evaluate_perspective([[0.0, 79.0], [99.0, 70.0]], 9, seg9, TYPE0, 0, seg)
     assert m["same_type"] is False
     assert m["keypoint_error"] == pytest.approx(100 * (0 / np.hypot(W, H) + 6 / 3) / 8)
@@ -87,13 +87,13 @@ def test_bad_input_raises_value_error():
         layout.fit_perspective(edges, kp, scores, room_type=11)
     with pytest.raises(ValueError):
         layout.fit_perspective(np.zeros((3, 0, 0), np.float32), np.zeros((8, 0, 0), np.float32), scores)
-    seg = layout.perspective_segmentation(0, TYPE0, H, W)
+    seg = layout.perspective_segmentation(0, TYPE0, (H, W))
     with pytest.raises(ValueError, match="gt_segmentation"):
         layout.evaluate_perspective(TYPE0, 0, seg, TYPE0, 0, seg[None])
     with pytest.raises(ValueError):
         layout.evaluate_perspective(TYPE0, 0, seg[:10], TYPE0, 0, seg)
     with pytest.raises(ValueError):
-        layout.perspective_segmentation(0, TYPE0[:3], H, W)
+        layout.perspective_segmentation(0, TYPE0[:3], (H, W))
 
 
 def test_float64_maps_fit_like_float32_and_other_dtypes_are_value_errors():
@@ -108,4 +108,4 @@ def test_float64_maps_fit_like_float32_and_other_dtypes_are_value_errors():
     with pytest.raises(ValueError, match="room type"):
         layout.fit_perspective(edges, kp, scores, room_type=-1)
     with pytest.raises(ValueError, match="room type"):
-        layout.perspective_segmentation(-3, TYPE0, H, W)
+        layout.perspective_segmentation(-3, TYPE0, (H, W))

@@ -69,14 +69,14 @@ def test_cubemap_round_trip():
 def test_coordinate_maps():
     w, h = 1024, 512
     px = np.array([[767.5, 255.5], [511.5, 255.5], [10.0, -0.5]])
-    rays = pano.px_to_ray(px, w, h)
+    rays = pano.px_to_ray(px, (h, w))
     np.testing.assert_allclose(rays[0], [1, 0, 0], atol=1e-12)
     np.testing.assert_allclose(rays[1], [0, 1, 0], atol=1e-12)
     np.testing.assert_allclose(rays[2][2], 1.0, atol=1e-12)
-    np.testing.assert_allclose(pano.ray_to_px(rays[:2] * 3.0, w, h), px[:2], atol=1e-9)
-    ll = pano.px_to_lonlat(px, w, h)
+    np.testing.assert_allclose(pano.ray_to_px(rays[:2] * 3.0, (h, w)), px[:2], atol=1e-9)
+    ll = pano.px_to_lonlat(px, (h, w))
     np.testing.assert_allclose(ll[0], [np.pi / 2, 0.0], atol=1e-12)
-    np.testing.assert_allclose(pano.lonlat_to_px(ll, w, h), px, atol=1e-9)
+    np.testing.assert_allclose(pano.lonlat_to_px(ll, (h, w)), px, atol=1e-9)
 
 
 def test_bad_input_raises_value_error():
@@ -104,4 +104,17 @@ def test_bad_input_raises_value_error():
     with pytest.raises(ValueError):
         pano.c2e(pano.e2c(good, 8)[:5], (64, 128))
     with pytest.raises(ValueError):
-        pano.px_to_ray(np.zeros((3, 3)), 64, 32)
+        pano.px_to_ray(np.zeros((3, 3)), (32, 64))
+
+
+def test_images_may_be_given_as_files(tmp_path):
+    from parse3d import io
+
+    img = (smooth_pano() * 255).astype(np.uint8)
+    path = tmp_path / "p.png"
+    io.write_image(path, img)
+    np.testing.assert_array_equal(pano.e2p(str(path), 90.0, 10.0, 0.0, (32, 48)), pano.e2p(img, 90.0, 10.0, 0.0, (32, 48)))
+    np.testing.assert_array_equal(pano.rotate(path, np.eye(3)), pano.rotate(img, np.eye(3)))
+    assert [f.shape for f in pano.e2c(path, 8)] == [(8, 8, 3)] * 6
+    with pytest.raises(OSError):
+        pano.e2p(tmp_path / "missing.png", 90.0, 0.0, 0.0, (32, 32))

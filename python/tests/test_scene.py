@@ -48,8 +48,8 @@ def frame(tmp_path_factory):
     obj = box([-0.4, 2.0, 0.0], [0.4, 2.6, 0.9])
     verts, faces = merged([room, obj])
     pose = camera_pose()
-    depth = geometry.render_depth(verts, faces, FX, FY, CX, CY, W, H, world_from_camera=pose)
-    alone = geometry.render_depth(obj[0], obj[1], FX, FY, CX, CY, W, H, world_from_camera=pose)
+    depth = geometry.render_depth(verts, faces, FX, FY, CX, CY, (H, W), world_from_camera=pose)
+    alone = geometry.render_depth(obj[0], obj[1], FX, FY, CX, CY, (H, W), world_from_camera=pose)
     regions = ((alone > 0) & (np.abs(alone - depth) < 1e-4)).astype(np.uint16) * 7
     lib = tmp_path_factory.mktemp("library")
     for cls, size in [("cabinet", (0.8, 0.6, 0.9)), ("cabinet", (0.4, 0.4, 1.8)), ("table", (1.4, 0.8, 0.75))]:

@@ -95,26 +95,27 @@ pub struct Fitted {
 #[derive(Clone)]
 pub struct Layout {
     inner: Inner,
+    /// The size `(height, width)` of the panorama the layout was fitted on.
+    pano_hw: Option<(usize, usize)>,
     fitted: Option<Arc<Fitted>>,
 }
 
 impl Layout {
     /// A layout without frames (its own frame is the level one).
     pub fn plain(inner: Inner) -> Self {
-        Self { inner, fitted: None }
+        Self { inner, pano_hw: None, fitted: None }
     }
 
     /// A layout fitted to a panorama, in the aligned frame, with its frames.
     pub fn fitted(inner: Inner, fitted: Fitted) -> Self {
-        Self { inner, fitted: Some(Arc::new(fitted)) }
+        let pano_hw = Some((fitted.image.height(), fitted.image.width()));
+        Self { inner, pano_hw, fitted: Some(Arc::new(fitted)) }
     }
 
     /// The panorama size `(height, width)` to use: `pano_hw` when given, else the fitted panorama's, else
     /// the default.
     fn size_hw(&self, pano_hw: Option<(usize, usize)>) -> (usize, usize) {
-        pano_hw
-            .or_else(|| self.fitted.as_ref().map(|f| (f.image.height(), f.image.width())))
-            .unwrap_or(DEFAULT_PANO_HW)
+        pano_hw.or(self.pano_hw).unwrap_or(DEFAULT_PANO_HW)
     }
 
     /// The room in the level frame (itself when it carries no frames).
@@ -232,11 +233,12 @@ impl Layout {
     }
 
     /// The same room in the level frame of the input panorama (the frame of
-    /// `layout_level.json` and of layout labels); the layout itself when it
-    /// carries no frames.
+    /// `layout_level.json` and of layout labels), with the size of the
+    /// panorama but no frames of its own; the layout itself when it carries
+    /// no frames.
     #[getter]
     fn level(&self) -> Self {
-        Self::plain(self.level_inner().clone())
+        Self { pano_hw: self.pano_hw, ..Self::plain(self.level_inner().clone()) }
     }
 
     /// The panorama the layout was fitted on (aligned; H x W x 3 uint8), or
@@ -249,7 +251,7 @@ impl Layout {
     /// The `(height, width)` of the panorama the layout was fitted on, or None.
     #[getter]
     fn pano_hw(&self) -> Option<(usize, usize)> {
-        self.fitted.as_ref().map(|f| (f.image.height(), f.image.width()))
+        self.pano_hw
     }
 
     /// The label_cor corners (2N x 2: ceiling then floor pixel of every

@@ -413,4 +413,3 @@ fn bundled_model_not_found(tried: &[String]) -> InferError {
         ),
     }
 }
-

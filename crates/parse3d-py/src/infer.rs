@@ -10,11 +10,11 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use nalgebra::Rotation3;
 use parse3d_core::{DEFAULT_CAMERA_HEIGHT_M, Image};
 use parse3d_infer::pipeline::{self, LayoutModel as Inner, ModelSource, PanoResult, PipelineOptions};
 use parse3d_infer::{InferError, Overrides, SessionOptions, result_files};
 use parse3d_layout::fit_overrides::FitOverrides;
-use nalgebra::Rotation3;
 
 use crate::layout::{Fitted, Layout};
 

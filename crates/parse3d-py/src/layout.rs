@@ -19,11 +19,11 @@ use parse3d_layout::fit::{check_1d_shapes, check_2d_shapes};
 use parse3d_layout::fit_overrides::FitOverrides;
 use parse3d_layout::formats::{layout_json, read_corners};
 use parse3d_layout::metrics::report::MetricsReport;
-use parse3d_pano::level;
 use parse3d_layout::perspective::{
     PerspectiveAnnotation, PerspectiveParams, RoomType, check_perspective_shapes,
     evaluate_perspective as evaluate_persp, fit_perspective as fit_persp, render_segmentation,
 };
+use parse3d_pano::level;
 
 use crate::convert::{float32_array, layout_err, report_dict};
 
@@ -219,7 +219,8 @@ impl Layout {
     /// input's estimated up direction to vertical (CONVENTIONS.md, "Level frame").
     #[getter]
     fn level_from_input<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let r = self.fitted.as_ref().map_or_else(Rotation3::identity, |f| level::level_from_input(&f.aligned_from_input));
+        let r =
+            self.fitted.as_ref().map_or_else(Rotation3::identity, |f| level::level_from_input(&f.aligned_from_input));
         rotation_array(py, &r)
     }
 

@@ -55,7 +55,9 @@ fn any_image(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<AnyImage> {
         let (img, flat) = image_of(&arr, what)?;
         return Ok(AnyImage::F32(img, flat));
     }
-    Err(PyValueError::new_err(format!("{what}: expected a numpy array of dtype uint8 or float32, or an image file path")))
+    Err(PyValueError::new_err(format!(
+        "{what}: expected a numpy array of dtype uint8 or float32, or an image file path"
+    )))
 }
 
 /// An [`Image`] as a numpy array, `H x W` when `flat` (one channel) else `H x W x C`.

@@ -203,8 +203,10 @@ pub fn write_depth(path: &Path, depth_m: &Image<f32>) -> Result<(), SceneError> 
     match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
         Some("png") => Ok(parse3d_core::image::save_png16(&crate::folder::millimetres(depth_m), path)?),
         Some("npy") => Ok(parse3d_core::npy::write_npy(path, &[depth_m.height(), depth_m.width()], depth_m.data())?),
-        _ => Err(CoreError::invalid("depth output", format!("{}: expected a .png or .npy file name", path.display()))
-            .into()),
+        _ => {
+            Err(CoreError::invalid("depth output", format!("{}: expected a .png or .npy file name", path.display()))
+                .into())
+        }
     }
 }
 

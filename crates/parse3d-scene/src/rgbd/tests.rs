@@ -114,7 +114,10 @@ fn written_depth_reads_back_in_millimetres_and_npy_keeps_metres() {
     let arr = parse3d_core::npy::read_npy(&npy).unwrap();
     assert_eq!(arr.shape, vec![2, 3]);
     assert_eq!(arr.data[..3], depth.data()[..3]);
-    assert!(matches!(write_depth(&dir.path().join("d.exr"), &depth), Err(SceneError::Core(CoreError::InvalidParameter { .. }))));
+    assert!(matches!(
+        write_depth(&dir.path().join("d.exr"), &depth),
+        Err(SceneError::Core(CoreError::InvalidParameter { .. }))
+    ));
     let rgb = Image::from_vec(1, 1, 3, vec![1.0f32; 3]).unwrap();
     assert!(matches!(write_depth(&png, &rgb), Err(SceneError::Core(CoreError::Shape { .. }))));
 }

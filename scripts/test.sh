@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every check and test of parse3d: unused dependencies, formatting, clippy, rustdoc with warnings as errors, all Rust tests (unit, integration,
-# doc), then builds and installs the Python wheel and runs pytest. This is what CI runs.
+# doc), then builds the release Python wheel (what `pip install ./python` builds), installs it into .venv and runs
+# pytest against it. This is what CI runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -17,9 +18,9 @@ echo "== cargo doc"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 echo "== cargo test"
 cargo test --workspace --quiet
-echo "== python wheel"
+echo "== python wheel (release, as pip install ./python builds it)"
 rm -rf target/wheels
-(cd python && ../.venv/bin/maturin build --quiet -o ../target/wheels)
+(cd python && ../.venv/bin/maturin build --release --quiet -o ../target/wheels)
 .venv/bin/python -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/parse3d-*.whl
 echo "== pytest"
 (cd python/tests && ../../.venv/bin/python -m pytest -q)

@@ -1,5 +1,6 @@
 """The complete 3D scene of one RGB-D frame, and its stages."""
 
+import os
 from typing import Any
 
 import numpy as np
@@ -34,13 +35,13 @@ def fitting_cost(
     depth: npt.NDArray[np.floating[Any]],
     mask: npt.NDArray[Any],
     camera: dict[str, Any],
-    vertices: npt.NDArray[np.floating[Any]],
-    faces: npt.NDArray[np.integer[Any]],
+    vertices: npt.NDArray[np.floating[Any]] | str | os.PathLike[str],
+    faces: npt.NDArray[np.integer[Any]] | None,
     world_from_model: npt.NDArray[np.float64],
     weights: str = "run_time",
 ) -> dict[str, float]:
-    """Eq. 4.1 of a mesh placed by ``world_from_model`` against the region ``mask`` (non-zero =
-    inside): a dict of ``depth``, ``missing``, ``occlusion`` and ``total``. ``weights`` is
+    """Eq. 4.1 of a mesh (``vertices`` and ``faces``, or a mesh file and ``faces=None``) placed by
+    ``world_from_model`` against the region ``mask`` (non-zero = inside): a dict of ``depth``, ``missing``, ``occlusion`` and ``total``. ``weights`` is
     "run_time" (1.0, 0.6, 0.9) or "annotation" (1.0, 0.9, 0.5). Raises ValueError for bad input."""
     ...
 

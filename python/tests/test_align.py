@@ -106,3 +106,15 @@ def test_concurrent_calls_agree():
         th.join()
     assert len(results) == 2
     np.testing.assert_array_equal(results[0], results[1])
+
+
+def test_align_takes_an_image_file(tmp_path):
+    from parse3d import io
+
+    room = box_room(yaw_deg=0.0)
+    io.write_image(tmp_path / "room.png", room)
+    by_path = pano.align(tmp_path / "room.png", seed=5)
+    for x, y in zip(by_path, pano.align(room, seed=5)):
+        np.testing.assert_array_equal(x, y)
+    with pytest.raises(OSError):
+        pano.align(tmp_path / "missing.png")

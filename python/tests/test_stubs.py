@@ -267,3 +267,23 @@ def test_drift_is_detected():
     not_a_property = copy.deepcopy(tree)
     _function(not_a_property, "floor_area_m2").decorator_list = []
     assert drift("layout", not_a_property) == ["layout.Layout.floor_area_m2: native property, stub method"]
+
+
+def test_overload_drift_is_detected():
+    tree = parse_stub("pano.pyi")
+    assert drift("pano", tree) == []
+    overloads = [n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "align"]
+    assert len(overloads) >= 2 and all("overload" in _decorators(n) for n in overloads)
+
+    renamed = copy.deepcopy(tree)
+    next(n for n in renamed.body if isinstance(n, ast.FunctionDef) and n.name == "align").args.args[1].arg = "rng"
+    (problem,) = drift("pano", renamed)
+    assert problem.startswith("pano.align: native") and "rng[POSITIONAL_OR_KEYWORD]" in problem
+
+    # Without one overload that is the native signature exactly (here: the default of line_map), it is drift.
+    no_exact = copy.deepcopy(tree)
+    for n in no_exact.body:
+        if isinstance(n, ast.FunctionDef) and n.name == "align" and len(n.args.defaults) == 2:
+            n.args.defaults[-1] = ast.Constant(True)
+    (problem,) = drift("pano", no_exact)
+    assert problem.startswith("pano.align: native")

@@ -52,15 +52,16 @@ fn hwc(shape: &[usize]) -> PyResult<(usize, usize, usize)> {
 
 /// A layout network ready to run: `LayoutModel(path=None, contract=None, threads=None, ...)`.
 ///
-/// `path=None` uses the bundled model (assets/models/layout-1d.onnx, also
-/// shipped inside the wheel). `contract`, `input_name`,
+/// `path=None` uses the bundled model (assets/models/layout-1d.onnx,
+/// embedded in the native module). `contract`, `input_name`,
 /// `outputs` ("role=name,...") and `logits` override the model's metadata
 /// (see MODELS.md). `camera_height_m` (default `DEFAULT_CAMERA_HEIGHT_M`,
 /// 1.6 m) sets the metric scale and `mode` ("auto", "cuboid", "general") the
-/// room shape. `predict` returns the fitted room as a dict (parse3d's layout
-/// JSON: metric floor polygon, heights, HorizonNet `uv` for the aligned
-/// panorama); `predict_raw` the network outputs by role; `predict_to_folder`
-/// also writes the files `parse3d layout` writes for one image.
+/// room shape. `predict` returns the fitted room as a `parse3d.layout.Layout`
+/// in the frame of the aligned panorama, with its frames (`level`, the
+/// rotations) and the aligned panorama; `predict_raw` the network outputs by
+/// role; `predict_to_folder` also writes the files `parse3d layout` writes
+/// for one image.
 #[pyclass(name = "LayoutModel", module = "parse3d._native.infer", subclass)]
 struct LayoutModel {
     inner: Mutex<Inner>,

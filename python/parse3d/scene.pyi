@@ -41,7 +41,8 @@ def fitting_cost(
     weights: str = "run_time",
 ) -> dict[str, float]:
     """Eq. 4.1 of a mesh (``vertices`` and ``faces``, or a mesh file and ``faces=None``) placed by
-    ``world_from_model`` against the region ``mask`` (non-zero = inside): a dict of ``depth``, ``missing``, ``occlusion`` and ``total``. ``weights`` is
+    ``world_from_model`` against the region ``mask`` (non-zero = inside): a dict of ``depth``,
+    ``missing``, ``occlusion`` and ``total``. ``weights`` is
     "run_time" (1.0, 0.6, 0.9) or "annotation" (1.0, 0.9, 0.5). Raises ValueError for bad input."""
     ...
 

@@ -113,7 +113,8 @@ def test_images_may_be_given_as_files(tmp_path):
     img = (smooth_pano() * 255).astype(np.uint8)
     path = tmp_path / "p.png"
     io.write_image(path, img)
-    np.testing.assert_array_equal(pano.e2p(str(path), 90.0, 10.0, 0.0, (32, 48)), pano.e2p(img, 90.0, 10.0, 0.0, (32, 48)))
+    view = pano.e2p(img, 90.0, 10.0, 0.0, (32, 48))
+    np.testing.assert_array_equal(pano.e2p(str(path), 90.0, 10.0, 0.0, (32, 48)), view)
     np.testing.assert_array_equal(pano.rotate(path, np.eye(3)), pano.rotate(img, np.eye(3)))
     assert [f.shape for f in pano.e2c(path, 8)] == [(8, 8, 3)] * 6
     with pytest.raises(OSError):

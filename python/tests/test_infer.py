@@ -177,3 +177,13 @@ def test_predict_to_folder_writes_the_cli_files(tmp_path):
     np.testing.assert_allclose(align["aligned_from_input"], room.aligned_from_input, atol=1e-12)
     with pytest.raises(OSError):
         model.predict_to_folder(str(SAMPLE), tmp_path / "room" / "layout.json" / "below")
+
+
+def test_a_missing_runtime_names_the_package_to_install(tmp_path):
+    import subprocess
+    import sys
+
+    env = dict(os.environ, ORT_DYLIB_PATH=str(tmp_path / "libonnxruntime.so"))
+    code = "import parse3d\ntry:\n    parse3d.LayoutModel()\nexcept OSError as e:\n    print(e)\n"
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
+    assert 'pip install "onnxruntime>=1.31"' in out and "ORT_DYLIB_PATH" in out, out

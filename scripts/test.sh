@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs every check and test of parse3d: unused dependencies, formatting, clippy, rustdoc with warnings as errors, all Rust tests (unit, integration,
 # doc), then builds the release Python wheel (what `pip install ./python` builds), installs it into .venv and runs
-# pytest against it. This is what CI runs.
+# pytest against it (with the Ray and Dask extras installed, so the distributed tests run). This is what CI runs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -22,5 +22,10 @@ echo "== python wheel (release, as pip install ./python builds it)"
 rm -rf target/wheels
 (cd python && ../.venv/bin/maturin build --release --quiet -o ../target/wheels)
 .venv/bin/python -m pip install -q --disable-pip-version-check --force-reinstall --no-deps target/wheels/parse3d-*.whl
+echo "== extras for the distributed tests (parse3d[ray], parse3d[dask])"
+if ! .venv/bin/python -c "import ray, dask, distributed, pandas, pyarrow" >/dev/null 2>&1; then
+  .venv/bin/python -m pip install -q --disable-pip-version-check "ray[data]>=2.9" "dask>=2023.1" \
+    "distributed>=2023.1" "pandas>=1.5" "pyarrow>=12"
+fi
 echo "== pytest"
 (cd python/tests && ../../.venv/bin/python -m pytest -q)

@@ -47,4 +47,7 @@ if "ORT_DYLIB_PATH" not in os.environ and "PARSE3D_ORT_LIB" not in os.environ:
 LayoutModel = renamed_constructor_keyword(_infer.LayoutModel, "camera_height", "camera_height_m")
 LayoutModel.__module__ = __name__
 
-__all__ = ["LayoutModel"]
+#: ``output_names(paths)``: the output folder names ``parse3d layout`` gives ``paths`` (stems, ``-2``, ``-3``...).
+output_names = _infer.output_names
+
+__all__ = ["LayoutModel", "output_names"]

@@ -1,7 +1,7 @@
 """Type stubs of parse3d.model (see model.py)."""
 
 from os import PathLike
-from typing import Dict, Optional, Tuple, Union
+from typing import Dict, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -48,4 +48,8 @@ class LayoutModel:
         (aligned.png, align.json, layout.json, layout_level.json, level.png when tilted, layout.glb, overlay.png;
         with ``save_raw`` the outputs as .npy)."""
 
-__all__ = ["LayoutModel"]
+def output_names(paths: Sequence[Union[str, "PathLike[str]"]]) -> list[str]:
+    """The output folder names ``parse3d layout`` gives ``paths``: each file's stem, made unique with ``-2``,
+    ``-3``, ... in input order when stems repeat."""
+
+__all__ = ["LayoutModel", "output_names"]

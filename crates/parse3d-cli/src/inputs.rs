@@ -9,6 +9,8 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+pub use parse3d_infer::result_files::output_names;
+
 use globset::{GlobBuilder, GlobMatcher};
 use parse3d_core::CoreError;
 
@@ -75,21 +77,6 @@ fn list_dir(dir: &Path, keep: &dyn Fn(&str) -> bool) -> Vec<PathBuf> {
         .collect();
     v.sort();
     v
-}
-
-/// Output folder names for `inputs`: each file's stem, made unique with
-/// `-2`, `-3`, ... when two inputs share a stem.
-pub fn output_names(inputs: &[PathBuf]) -> Vec<String> {
-    let mut seen = HashMap::<String, usize>::new();
-    inputs
-        .iter()
-        .map(|p| {
-            let stem = p.file_stem().map_or_else(|| "image".into(), |s| s.to_string_lossy().into_owned());
-            let k = seen.entry(stem.clone()).or_insert(0);
-            *k += 1;
-            if *k == 1 { stem } else { format!("{stem}-{k}") }
-        })
-        .collect()
 }
 
 /// One line for each input whose output folder is not its stem (a stem that

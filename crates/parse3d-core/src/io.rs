@@ -54,10 +54,7 @@ pub fn write_atomic_with(
 /// [`CoreError::Io`] naming `dir` when its parent is missing or not writable, or when the temporary folder cannot
 /// be renamed; [`CoreError::InvalidParameter`] for a path without a file name; any error `fill` returns (the
 /// temporary folder is then removed and `dir` left as it was).
-pub fn write_dir_atomic<E: From<CoreError>>(
-    dir: &Path,
-    fill: impl FnOnce(&Path) -> Result<(), E>,
-) -> Result<(), E> {
+pub fn write_dir_atomic<E: From<CoreError>>(dir: &Path, fill: impl FnOnce(&Path) -> Result<(), E>) -> Result<(), E> {
     let (parent, name) = parent_and_name(dir)?;
     let tmp = parent.join(format!(".{name}.partial-{}", unique_suffix()));
     let _ = std::fs::remove_dir_all(&tmp);

@@ -15,7 +15,8 @@
 //!
 //! Every file is written atomically (`parse3d_core::io::write_atomic`).
 
-use std::path::Path;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use nalgebra::Rotation3;
 use parse3d_core::CoreError;
@@ -67,6 +68,21 @@ pub fn level_image(alignment: &Alignment) -> Result<Option<Image<u8>>, InferErro
     }
     let level_from_aligned = level::aligned_from_level(&alignment.aligned_from_input).inverse();
     Ok(Some(rotate(&alignment.image, &level_from_aligned)?))
+}
+
+/// Output folder names for `inputs`, as `parse3d layout` and the Python batch helpers name them: each file's
+/// stem, made unique with `-2`, `-3`, ... when two inputs share a stem.
+pub fn output_names(inputs: &[PathBuf]) -> Vec<String> {
+    let mut seen = HashMap::<String, usize>::new();
+    inputs
+        .iter()
+        .map(|p| {
+            let stem = p.file_stem().map_or_else(|| "image".into(), |s| s.to_string_lossy().into_owned());
+            let k = seen.entry(stem.clone()).or_insert(0);
+            *k += 1;
+            if *k == 1 { stem } else { format!("{stem}-{k}") }
+        })
+        .collect()
 }
 
 /// Fails unless a file can be created in `dir` (checked up front so a batch

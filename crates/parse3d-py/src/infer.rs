@@ -207,9 +207,17 @@ fn fitted_layout(r: PanoResult) -> PyResult<Layout> {
     Ok(Layout::fitted(fit.layout, Fitted { aligned_from_input, level, image: r.aligned }))
 }
 
+/// The output folder names `parse3d layout` gives `paths`: each file's stem, made unique with `-2`, `-3`, ... in
+/// input order when stems repeat.
+#[pyfunction]
+fn output_names(paths: Vec<PathBuf>) -> Vec<String> {
+    result_files::output_names(&paths)
+}
+
 /// Creates the `infer` submodule and adds it to `parent`.
 pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     let m = PyModule::new(parent.py(), "infer")?;
     m.add_class::<LayoutModel>()?;
+    m.add_function(wrap_pyfunction!(output_names, &m)?)?;
     parent.add_submodule(&m)
 }

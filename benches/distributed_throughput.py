@@ -3,9 +3,9 @@ single-process ``parse3d layout`` CLI with the same worker counts, in one run on
 
     .venv/bin/python benches/distributed_throughput.py [--count 60] [--cli target/release/parse3d]
 
-Inputs are 1024x512 synthetic panoramas (``parse3d.synth.room``), as users' panoramas are; each engine starts
-(its cluster, its actors or workers, their models) inside the timing, as a user's batch does. Prints a Markdown
-table for BENCHMARKS.md.
+Inputs are 1024x512 synthetic panoramas (``parse3d.synth.room``), as users' panoramas are. The cluster's start is
+timed apart (a user's cluster is up already); the run's time includes starting the actors or worker models, as a
+batch does. Prints a Markdown table for BENCHMARKS.md.
 """
 
 import argparse
@@ -35,26 +35,38 @@ def main():
         paths.append(path)
     rows = []
     for workers in (1, 2):
-        runs = {}
+        threads = 2 // workers
         start = time.perf_counter()
         subprocess.run([args.cli, "layout", *map(str, paths), "-o", str(tmp / f"cli{workers}"), "--workers",
                         str(workers)], check=True, capture_output=True)
-        runs["CLI (one process)"] = time.perf_counter() - start
+        cli = time.perf_counter() - start
+        rows.append(("CLI (one process)", workers, 0.0, args.count / cli, 0.0))
         start = time.perf_counter()
         ray.init(num_cpus=2, include_dashboard=False)
-        distributed.layout_ray(paths, tmp / f"ray{workers}", workers=workers, threads_per_worker=2 // workers)
-        ray.shutdown()
-        runs["Ray Data"] = time.perf_counter() - start
+        up = time.perf_counter() - start
         start = time.perf_counter()
-        distributed.layout_dask(paths, tmp / f"dask{workers}", workers=workers, threads_per_worker=2 // workers)
-        runs["Dask"] = time.perf_counter() - start
-        cli = runs["CLI (one process)"]
-        for engine, seconds in runs.items():
-            rows.append((engine, workers, args.count / seconds, seconds / cli - 1.0))
-    print("| engine | workers | panoramas/s | overhead vs the CLI |")
-    print("|---|---|---|---|")
-    for engine, workers, rate, overhead in rows:
-        print(f"| {engine} | {workers} | {rate:.2f} | {100 * overhead:+.0f} % |")
+        distributed.layout_ray(paths, tmp / f"ray{workers}", workers=workers, threads_per_worker=threads)
+        run = time.perf_counter() - start
+        ray.shutdown()
+        rows.append(("Ray Data", workers, up, args.count / run, run / cli - 1.0))
+        from distributed import Client, LocalCluster
+
+        start = time.perf_counter()
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None)
+        client = Client(cluster)
+        up = time.perf_counter() - start
+        start = time.perf_counter()
+        distributed.layout_dask(paths, tmp / f"dask{workers}", workers=workers, threads_per_worker=threads,
+                                client=client)
+        run = time.perf_counter() - start
+        client.close()
+        cluster.close()
+        rows.append(("Dask", workers, up, args.count / run, run / cli - 1.0))
+    print("| engine | workers | cluster start (s) | panoramas/s (models loaded in the run) | overhead vs the CLI |")
+    print("|---|---|---|---|---|")
+    for engine, workers, up, rate, overhead in rows:
+        print(f"| {engine} | {workers} | {up:.1f} | {rate:.2f} | {100 * overhead:+.0f} % |")
     shutil.rmtree(tmp)
 
 

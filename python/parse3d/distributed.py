@@ -151,13 +151,14 @@ def layout_ray(paths, out_dir, *, model=None, workers=None, threads_per_worker=N
     cpus = int(ray.cluster_resources().get("CPU", 1))
     workers, threads = _counts(cpus, workers, threads_per_worker, len(tasks))
     # Blocks made up front (no repartition task), so the actors may hold every CPU of the cluster.
-    ds = ray.data.from_items(tasks, override_num_blocks=min(len(tasks), 4 * workers))
+    blocks = min(len(tasks), 4 * workers)
+    ds = ray.data.from_items(tasks, override_num_blocks=blocks)
     results = ds.map_batches(
         _RayActor,
         fn_constructor_kwargs={"model_kwargs": _model_kwargs(model, align, camera_height_m, mode),
                                "threads": threads, "save_raw": save_raw},
         batch_format="pandas",
-        batch_size=1,
+        batch_size=-(-len(tasks) // blocks),
         concurrency=workers,
         num_cpus=threads,
     )

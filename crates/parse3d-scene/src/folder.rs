@@ -6,8 +6,7 @@
 //! existing folder is replaced only when it is empty or a scene folder (it
 //! holds `scene.json`), so a mistyped path cannot wipe unrelated files.
 
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 use parse3d_core::geometry::transform::to_rows;
 use parse3d_core::{CoreError, Image};
@@ -66,18 +65,10 @@ pub(crate) fn write_folder(
             format!("{} exists and is not a scene folder (no scene.json); pick another or remove it", dir.display()),
         ));
     }
-    let parent = match dir.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    std::fs::create_dir_all(&parent).map_err(|e| CoreError::io(&parent, e))?;
-    let tmp = sibling(dir, "tmp");
-    std::fs::create_dir(&tmp).map_err(|e| CoreError::io(&tmp, e))?;
-    let result = fill(&tmp).and_then(|()| swap_in(&tmp, dir));
-    if result.is_err() {
-        let _ = std::fs::remove_dir_all(&tmp);
+    if let Some(parent) = dir.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent).map_err(|e| CoreError::io(parent, e))?;
     }
-    result
+    parse3d_core::io::write_dir_atomic(dir, fill)
 }
 
 /// Writes `v` as pretty JSON with a final newline, atomically.
@@ -91,26 +82,4 @@ pub(crate) fn write_json(v: &Value, path: &Path) -> Result<(), SceneError> {
 /// Whether an existing `dir` may be replaced: an empty folder or a scene folder.
 fn replaceable(dir: &Path) -> bool {
     dir.is_dir() && (dir.join("scene.json").is_file() || std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_none()))
-}
-
-/// A hidden sibling of `dir` that no other write uses: `.<name>.<what>-<pid>-<n>`.
-fn sibling(dir: &Path, what: &str) -> PathBuf {
-    static NEXT: AtomicU64 = AtomicU64::new(0);
-    let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".to_string());
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    dir.with_file_name(format!(".{name}.{what}-{}-{n}", std::process::id()))
-}
-
-/// Renames the complete `tmp` to `dir`, moving an old `dir` aside first
-/// and removing it after.
-fn swap_in(tmp: &Path, dir: &Path) -> Result<(), SceneError> {
-    if dir.exists() {
-        let old = sibling(dir, "old");
-        std::fs::rename(dir, &old).map_err(|e| CoreError::io(dir, e))?;
-        std::fs::rename(tmp, dir).map_err(|e| CoreError::io(dir, e))?;
-        std::fs::remove_dir_all(&old).map_err(|e| CoreError::io(&old, e))?;
-    } else {
-        std::fs::rename(tmp, dir).map_err(|e| CoreError::io(dir, e))?;
-    }
-    Ok(())
 }

@@ -1,0 +1,92 @@
+//! Mesh cleaning after contouring: degenerate and duplicate faces, small components, unreferenced vertices;
+//! and a closedness test.
+
+use parse3d_core::TriMesh;
+use parse3d_core::mesh::components::remove_small_components;
+use rayon::prelude::*;
+
+use crate::SurfaceError;
+
+/// Parameters of [`clean_mesh`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CleanParams {
+    /// Components with fewer triangles than this fraction of the largest component's are removed
+    /// (in `[0, 1]`; default 0.05: the seed keeps the object and drops floating debris).
+    pub min_component_fraction: f64,
+}
+
+impl Default for CleanParams {
+    fn default() -> Self {
+        Self { min_component_fraction: 0.05 }
+    }
+}
+
+/// What [`clean_mesh`] removed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct CleanReport {
+    /// Triangles with a repeated corner or zero area.
+    pub degenerate_triangles: usize,
+    /// Triangles over the same three vertices as an earlier one (whatever their winding).
+    pub duplicate_triangles: usize,
+    /// Components removed for being small.
+    pub components_removed: usize,
+}
+
+/// Removes degenerate triangles, duplicate triangles, then small components (and the vertices no triangle
+/// uses any more).
+///
+/// # Errors
+/// [`SurfaceError::Core`] with `InvalidParameter` for `min_component_fraction` outside `[0, 1]`, and the
+/// errors of [`TriMesh::validate`] for an invalid mesh.
+pub fn clean_mesh(mesh: &TriMesh, params: &CleanParams) -> Result<(TriMesh, CleanReport), SurfaceError> {
+    let f = params.min_component_fraction;
+    if !(0.0..=1.0).contains(&f) {
+        return Err(SurfaceError::invalid("min_component_fraction", format!("expected a value in [0, 1], found {f}")));
+    }
+    mesh.validate()?;
+    let mut m = TriMesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), normals: None, uvs: None };
+    let degenerate_triangles = m.remove_degenerate_triangles();
+    let mut order: Vec<(u32, [u32; 3])> =
+        m.triangles.par_iter().enumerate().map(|(i, t)| (i as u32, sorted(*t))).collect();
+    order.par_sort_unstable_by_key(|&(i, t)| (t, i));
+    let mut keep = vec![true; m.triangles.len()];
+    for w in order.windows(2) {
+        if w[0].1 == w[1].1 {
+            keep[w[1].0 as usize] = false;
+        }
+    }
+    let duplicate_triangles = keep.iter().filter(|&&k| !k).count();
+    let mut i = 0;
+    m.triangles.retain(|_| {
+        i += 1;
+        keep[i - 1]
+    });
+    let components = parse3d_core::mesh::components::connected_components(&m, false)?;
+    let largest = components.triangle_counts.first().copied().unwrap_or(0);
+    let min = ((f * largest as f64).ceil() as usize).max(1);
+    let (cleaned, components_removed) = remove_small_components(&m, min, false)?;
+    Ok((cleaned, CleanReport { degenerate_triangles, duplicate_triangles, components_removed }))
+}
+
+fn sorted(mut t: [u32; 3]) -> [u32; 3] {
+    t.sort_unstable();
+    t
+}
+
+/// Whether `mesh` is closed and consistently oriented: it has triangles and every directed edge appears
+/// exactly once with its reverse also present once (a watertight, manifold-edged, oriented surface).
+pub fn is_closed(mesh: &TriMesh) -> bool {
+    if mesh.triangles.is_empty() {
+        return false;
+    }
+    let mut edges: Vec<(u32, u32)> =
+        mesh.triangles.par_iter().flat_map_iter(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).collect();
+    edges.par_sort_unstable();
+    if edges.windows(2).any(|w| w[0] == w[1]) {
+        return false;
+    }
+    edges.par_iter().all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
+}
+
+#[cfg(test)]
+mod tests;

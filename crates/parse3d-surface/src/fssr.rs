@@ -1,0 +1,144 @@
+//! An FSSR-like floating-scale implicit surface (Fuhrmann & Goesele 2014, "Floating Scale Surface
+//! Reconstruction").
+//!
+//! Every oriented sample `i` (position `pᵢ`, normal `nᵢ`, scale `σᵢ`) contributes, in its local frame where
+//! `x` runs along the normal and `r` is the distance from the normal line:
+//! - the signed-distance basis `fᵢ = x / (2π σᵢ⁴) · exp(−(x² + r²) / (2σᵢ²))` (a Gaussian derivative along
+//!   the normal: positive in front of the sample, negative behind);
+//! - the compactly supported weight `wᵢ = w_x(x) · w_r(r)`, with `w_x = x²/(9σ²) + 2x/(3σ) + 1` on `[−3σ, 0)`,
+//!   `w_x = 2x³/(27σ³) − x²/(3σ²) + 1` on `[0, 3σ)` and `w_r = 2r³/(27σ³) − r²/(3σ²) + 1` on `[0, 3σ)`, zero
+//!   elsewhere.
+//!
+//! The implicit function is `F = Σ fᵢwᵢ / Σ wᵢ` and its confidence `W = Σ wᵢ`. Both are sampled at the
+//! vertices of a hashed sparse grid (cell size `grid_factor` × the median scale) near the samples, and the
+//! zero level set is contoured where `W > confidence_threshold` (marching tetrahedra, see the private `grid`
+//! module), so regions no sample supports stay open instead of being hallucinated.
+
+use parse3d_cloud::KdTree;
+use rayon::prelude::*;
+
+use crate::grid::{MAX_COORD, SparseGrid, vertices_near};
+use crate::{OrientedPoints, SurfaceError};
+use parse3d_core::TriMesh;
+
+/// Parameters of [`reconstruct_fssr`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FssrParams {
+    /// Each sample's `σ` is its scale (mean distance to its 2 nearest neighbours) times this (> 0; default 2:
+    /// support of 6 sample spacings, which bridges the gaps of an uneven cloud).
+    pub scale_factor: f64,
+    /// Scales above this multiple of the median scale are clamped to it, so isolated outliers do not smear
+    /// over the object (> 0; default 3).
+    pub max_scale_ratio: f64,
+    /// Grid cell size as a fraction of the median `σ` (> 0; default 0.5).
+    pub grid_factor: f64,
+    /// Grid vertices whose confidence `W = Σ wᵢ` is at most this are not trusted and no surface passes
+    /// through their cells (≥ 0; default 1: about one sample's full weight).
+    pub confidence_threshold: f64,
+}
+
+impl Default for FssrParams {
+    fn default() -> Self {
+        Self { scale_factor: 2.0, max_scale_ratio: 3.0, grid_factor: 0.5, confidence_threshold: 1.0 }
+    }
+}
+
+impl FssrParams {
+    fn check(&self) -> Result<(), SurfaceError> {
+        crate::error::check_positive("FSSR scale_factor", self.scale_factor)?;
+        crate::error::check_positive("FSSR max_scale_ratio", self.max_scale_ratio)?;
+        crate::error::check_positive("FSSR grid_factor", self.grid_factor)?;
+        let c = self.confidence_threshold;
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(SurfaceError::invalid("FSSR confidence_threshold", format!("expected a finite value >= 0, found {c}")));
+        }
+        Ok(())
+    }
+}
+
+/// The median of `values` (which must not be empty).
+pub(crate) fn median(values: &[f32]) -> f64 {
+    let mut v = values.to_vec();
+    let mid = v.len() / 2;
+    v.select_nth_unstable_by(mid, f32::total_cmp);
+    v[mid] as f64
+}
+
+/// The FSSR-like surface of oriented samples (see the module docs): the raw contour, before cleaning.
+///
+/// # Errors
+/// [`SurfaceError::Core`] with `InvalidParameter` for a parameter out of range or a grid of more than 2²¹
+/// cells along an axis (raise `grid_factor`), with `Degenerate` when the median scale is zero (most points
+/// are duplicates), and [`SurfaceError::EmptySurface`] when no cell is confident enough.
+pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result<TriMesh, SurfaceError> {
+    params.check()?;
+    let pts = &samples.points;
+    let med = median(&samples.scales);
+    if !(med > 0.0) {
+        return Err(parse3d_core::CoreError::degenerate("FSSR samples", "the median scale is zero (duplicate points)").into());
+    }
+    let cap = params.max_scale_ratio * med;
+    let sigmas: Vec<f64> =
+        samples.scales.iter().map(|&s| params.scale_factor * (s as f64).clamp(0.1 * med, cap)).collect();
+    let sigma_max = params.scale_factor * cap;
+    let h = params.grid_factor * params.scale_factor * med;
+    let (lo, hi) = parse3d_core::geometry::vec3::bounds_f32(pts);
+    let origin = lo.map(|v| v - 4.0 * sigma_max);
+    let cells = (0..3).map(|d| ((hi[d] - origin[d] + 4.0 * sigma_max) / h).ceil() as i64).max().unwrap_or(0);
+    if cells > MAX_COORD {
+        return Err(SurfaceError::invalid("FSSR grid_factor", format!("the grid would need {cells} cells along an axis, at most {MAX_COORD} are possible; raise grid_factor")));
+    }
+    let keys = vertices_near(pts, &origin, h, 2);
+    let tree = KdTree::new(pts)?;
+    let mut values = vec![0f32; keys.len()];
+    let mut ok = vec![false; keys.len()];
+    let radius = (3.0 * sigma_max) as f32;
+    keys.par_iter().zip(values.par_iter_mut()).zip(ok.par_iter_mut()).with_min_len(256).for_each_init(
+        Vec::new,
+        |buf, ((&k, value), trusted)| {
+            let c = crate::grid::unpack(k);
+            let q = [0, 1, 2].map(|d| origin[d] + h * c[d] as f64);
+            tree.within_into(q.map(|v| v as f32), radius, buf);
+            let (mut fw, mut w) = (0.0f64, 0.0f64);
+            for &i in buf.iter() {
+                let i = i as usize;
+                if let Some((f, wi)) = basis(&q, &pts[i], &samples.normals[i], sigmas[i]) {
+                    fw += f * wi;
+                    w += wi;
+                }
+            }
+            *trusted = w > params.confidence_threshold;
+            *value = if w > 0.0 { (fw / w) as f32 } else { 0.0 };
+        },
+    );
+    let grid = SparseGrid { origin, h, keys, values, ok };
+    let mesh = grid.contour(0.0);
+    if mesh.triangles.is_empty() {
+        return Err(SurfaceError::EmptySurface {
+            what: "FSSR".into(),
+            detail: format!("no grid cell has confidence above {}", params.confidence_threshold),
+        });
+    }
+    Ok(mesh)
+}
+
+/// FSSR's basis value and weight of the sample at `p` (normal `n`, scale `s`) at `q`; `None` outside its
+/// support.
+#[inline]
+fn basis(q: &[f64; 3], p: &[f32; 3], n: &[f32; 3], s: f64) -> Option<(f64, f64)> {
+    let d = [q[0] - p[0] as f64, q[1] - p[1] as f64, q[2] - p[2] as f64];
+    let x = d[0] * n[0] as f64 + d[1] * n[1] as f64 + d[2] * n[2] as f64;
+    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    let r = (d2 - x * x).max(0.0).sqrt();
+    let (u, v) = (x / s, r / s);
+    if !(-3.0..3.0).contains(&u) || v >= 3.0 {
+        return None;
+    }
+    let wx = if u < 0.0 { u * u / 9.0 + 2.0 * u / 3.0 + 1.0 } else { 2.0 * u * u * u / 27.0 - u * u / 3.0 + 1.0 };
+    let wr = 2.0 * v * v * v / 27.0 - v * v / 3.0 + 1.0;
+    let f = x / (std::f64::consts::TAU * s.powi(4)) * (-0.5 * (u * u + v * v)).exp();
+    Some((f, wx * wr))
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,129 @@
+//! The seed's surface-based refinement (its Section 5.2.2) and the reconstruction it is built on:
+//! points → normals and scales → surface → clean → smooth → Poisson-disk resampling.
+
+use parse3d_core::TriMesh;
+use parse3d_core::mesh::sampling::sample_poisson_disk;
+
+use crate::clean::{CleanParams, CleanReport, clean_mesh, is_closed};
+use crate::{FssrParams, PoissonParams, SmoothParams, SurfaceError, orient_points, reconstruct_fssr, reconstruct_poisson, smooth_mesh};
+
+/// The surface reconstruction method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// The FSSR-like floating-scale implicit surface ([`crate::fssr`]; the seed's choice, the default).
+    #[default]
+    Fssr,
+    /// Screened Poisson reconstruction ([`crate::poisson`]; the seed's second method).
+    Poisson,
+}
+
+/// Parameters of [`reconstruct`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReconstructParams {
+    /// Neighbours per normal plane fit, the point itself included (default 6, the seed's kNN-6).
+    pub normal_k: usize,
+    /// The method (default FSSR).
+    pub method: Method,
+    /// FSSR's parameters (used with [`Method::Fssr`]).
+    pub fssr: FssrParams,
+    /// Poisson's parameters (used with [`Method::Poisson`]).
+    pub poisson: PoissonParams,
+    /// Cleaning of the raw contour.
+    pub clean: CleanParams,
+}
+
+impl Default for ReconstructParams {
+    fn default() -> Self {
+        Self {
+            normal_k: 6,
+            method: Method::Fssr,
+            fssr: FssrParams::default(),
+            poisson: PoissonParams::default(),
+            clean: CleanParams::default(),
+        }
+    }
+}
+
+/// A reconstructed surface.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Surface {
+    /// The cleaned mesh, oriented outward.
+    pub mesh: TriMesh,
+    /// Whether the mesh is closed (watertight and consistently oriented).
+    pub closed: bool,
+    /// The input points all lie on one plane, so no closed surface can be made: `mesh` is an open sheet.
+    pub planar: bool,
+    /// What cleaning removed.
+    pub cleaning: CleanReport,
+}
+
+/// The surface through `points`: normals and scales ([`orient_points`]), the chosen method, then cleaning.
+///
+/// # Errors
+/// Those of [`orient_points`] (fewer than 10 points, NaN, collinear points), of the method
+/// ([`reconstruct_fssr`], [`reconstruct_poisson`]), of [`clean_mesh`], and [`SurfaceError::EmptySurface`]
+/// when cleaning leaves nothing.
+pub fn reconstruct(points: &[[f32; 3]], params: &ReconstructParams) -> Result<Surface, SurfaceError> {
+    let samples = orient_points(points, params.normal_k)?;
+    let raw = match params.method {
+        Method::Fssr => reconstruct_fssr(&samples, &params.fssr)?,
+        Method::Poisson => reconstruct_poisson(&samples, &params.poisson)?,
+    };
+    let (mut mesh, cleaning) = clean_mesh(&raw, &params.clean)?;
+    if mesh.triangles.is_empty() {
+        return Err(SurfaceError::EmptySurface { what: "reconstruction".into(), detail: "cleaning removed every triangle".into() });
+    }
+    mesh.compute_vertex_normals();
+    Ok(Surface { closed: is_closed(&mesh), planar: samples.planar, mesh, cleaning })
+}
+
+/// Parameters of [`refine_cloud`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RefineParams {
+    /// Reconstruction (normals, method, cleaning).
+    pub reconstruct: ReconstructParams,
+    /// Curvature-flow smoothing of the surface.
+    pub smooth: SmoothParams,
+    /// Points in the refined cloud (≥ 1; default 2466, the Pixel2Mesh protocol's count).
+    pub points: usize,
+    /// Seed of the Poisson-disk resampling (default 0).
+    pub seed: u64,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        Self { reconstruct: ReconstructParams::default(), smooth: SmoothParams::default(), points: 2466, seed: 0 }
+    }
+}
+
+/// A refined cloud and the surface it was sampled from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Refined {
+    /// Poisson-disk samples of the smoothed surface.
+    pub points: Vec<[f32; 3]>,
+    /// The surface normal at each sample.
+    pub normals: Vec<[f32; 3]>,
+    /// The smoothed surface.
+    pub surface: Surface,
+}
+
+/// Refines a cloud the seed's way: [`reconstruct`], [`smooth_mesh`], then `params.points` Poisson-disk
+/// samples of the smoothed surface.
+///
+/// # Errors
+/// [`SurfaceError::Core`] with `InvalidParameter` for `points` of 0, and those of [`reconstruct`],
+/// [`smooth_mesh`] and the sampling (a surface of zero area).
+pub fn refine_cloud(points: &[[f32; 3]], params: &RefineParams) -> Result<Refined, SurfaceError> {
+    if params.points == 0 {
+        return Err(SurfaceError::invalid("refined point count", "expected at least 1 point, found 0"));
+    }
+    let mut surface = reconstruct(points, &params.reconstruct)?;
+    let mut mesh = smooth_mesh(&surface.mesh, &params.smooth)?;
+    mesh.compute_vertex_normals();
+    let samples = sample_poisson_disk(&mesh, params.points, params.seed)?;
+    surface.mesh = mesh;
+    Ok(Refined { points: samples.points, normals: samples.normals, surface })
+}
+
+#[cfg(test)]
+mod tests;

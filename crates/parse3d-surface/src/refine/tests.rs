@@ -1,0 +1,39 @@
+use super::*;
+use crate::testutil::{jitter, sphere, sphere_error};
+use parse3d_cloud::CloudError;
+
+#[test]
+fn refining_a_noisy_sphere_gives_even_points_closer_to_it() {
+    let raw = jitter(&sphere(4096, [0.0; 3], 1.0, 21), 0.01, 22);
+    let r = refine_cloud(&raw, &RefineParams::default()).unwrap();
+    assert_eq!((r.points.len(), r.normals.len()), (2466, 2466));
+    assert!(r.surface.closed);
+    let (before, _) = sphere_error(&raw, [0.0; 3], 1.0);
+    let (after, _) = sphere_error(&r.points, [0.0; 3], 1.0);
+    assert!(after < 0.6 * before, "{before} -> {after}");
+    // Even: nearest-neighbour distances vary much less than in the raw cloud.
+    let spread = |p: &[[f32; 3]]| {
+        let tree = parse3d_cloud::KdTree::new(p).unwrap();
+        let d: Vec<f32> = tree.knn_batch(p, 2).unwrap().dist2.chunks(2).map(|c| c[1].sqrt()).collect();
+        let m = d.iter().sum::<f32>() / d.len() as f32;
+        (d.iter().map(|v| (v - m).powi(2)).sum::<f32>() / d.len() as f32).sqrt() / m
+    };
+    assert!(spread(&r.points) < 0.5 * spread(&raw), "{} vs {}", spread(&r.points), spread(&raw));
+}
+
+#[test]
+fn bad_clouds_are_typed_errors_and_a_plane_is_flagged_open() {
+    let p = RefineParams::default();
+    let few = sphere(9, [0.0; 3], 1.0, 1);
+    assert!(matches!(refine_cloud(&few, &p), Err(SurfaceError::Cloud(CloudError::TooFewPoints { needed: 10, .. }))));
+    let mut nan = sphere(100, [0.0; 3], 1.0, 1);
+    nan[3][0] = f32::NAN;
+    assert!(matches!(refine_cloud(&nan, &p), Err(SurfaceError::Cloud(_))));
+    let line: Vec<[f32; 3]> = (0..100).map(|i| [0.01 * i as f32, 0.0, 1.0]).collect();
+    assert!(matches!(reconstruct(&line, &p.reconstruct), Err(SurfaceError::Collinear { .. })));
+    let plane: Vec<[f32; 3]> = (0..2500).map(|i| [0.02 * (i % 50) as f32, 0.02 * (i / 50) as f32, 0.3]).collect();
+    let s = reconstruct(&plane, &p.reconstruct).unwrap();
+    assert!(s.planar && !s.closed);
+    assert!(s.mesh.positions.iter().all(|q| (q[2] - 0.3).abs() < 0.01));
+    assert!(refine_cloud(&sphere(100, [0.0; 3], 1.0, 1), &RefineParams { points: 0, ..p }).is_err());
+}

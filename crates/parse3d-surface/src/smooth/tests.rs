@@ -1,0 +1,51 @@
+use super::*;
+use crate::testutil::{jitter, sphere, sphere_error};
+use crate::{ReconstructParams, reconstruct};
+use proptest::prelude::*;
+
+fn sphere_mesh() -> TriMesh {
+    reconstruct(&sphere(3000, [0.0; 3], 1.0, 11), &ReconstructParams::default()).unwrap().mesh
+}
+
+#[test]
+fn curvature_flow_reduces_noise_on_a_noisy_sphere() {
+    let clean = sphere_mesh();
+    let x: Vec<[f64; 3]> = clean.positions.iter().map(|p| p.map(f64::from)).collect();
+    let edge = mean_edge_length(&x, &clean.triangles) as f32;
+    let noisy = TriMesh { positions: jitter(&clean.positions, 0.3 * edge, 12), ..clean.clone() };
+    let (before, _) = sphere_error(&noisy.positions, [0.0; 3], 1.0);
+    let smoothed = smooth_mesh(&noisy, &SmoothParams::default()).unwrap();
+    let (after, _) = sphere_error(&smoothed.positions, [0.0; 3], 1.0);
+    assert_eq!(smoothed.triangles, noisy.triangles);
+    assert!(after < 0.5 * before, "mean distance to the sphere {before} -> {after}");
+    let (clean_err, _) = sphere_error(&clean.positions, [0.0; 3], 1.0);
+    let shrunk = smooth_mesh(&clean, &SmoothParams::default()).unwrap();
+    assert!(sphere_error(&shrunk.positions, [0.0; 3], 1.0).0 < clean_err + 0.01, "a smooth sphere barely moves");
+}
+
+#[test]
+fn zero_iterations_is_the_identity_and_bad_parameters_are_errors() {
+    let m = sphere_mesh();
+    let same = smooth_mesh(&m, &SmoothParams { iterations: 0, ..Default::default() }).unwrap();
+    assert_eq!(same.positions, m.positions);
+    assert!(smooth_mesh(&m, &SmoothParams { time_step: 0.0, ..Default::default() }).is_err());
+    assert!(smooth_mesh(&m, &SmoothParams { tolerance: f64::NAN, ..Default::default() }).is_err());
+    let bad = TriMesh { positions: m.positions.clone(), triangles: vec![[0, 1, u32::MAX]], normals: None, uvs: None };
+    assert!(smooth_mesh(&bad, &SmoothParams::default()).is_err());
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(8))]
+    #[test]
+    fn smoothing_commutes_with_translation(t in prop::array::uniform3(-5.0f32..5.0)) {
+        let m = TriMesh { positions: jitter(&sphere_mesh().positions, 0.01, 13), ..sphere_mesh() };
+        let moved = TriMesh { positions: m.positions.iter().map(|p| [p[0] + t[0], p[1] + t[1], p[2] + t[2]]).collect(), ..m.clone() };
+        let a = smooth_mesh(&m, &SmoothParams::default()).unwrap();
+        let b = smooth_mesh(&moved, &SmoothParams::default()).unwrap();
+        for (p, q) in a.positions.iter().zip(&b.positions) {
+            for d in 0..3 {
+                prop_assert!((p[d] + t[d] - q[d]).abs() < 1e-3, "{p:?} + {t:?} vs {q:?}");
+            }
+        }
+    }
+}

@@ -40,12 +40,22 @@ pub enum SurfaceError {
     },
     /// An error of `parse3d-cloud`: too few points ([`CloudError::TooFewPoints`]; reconstruction needs 10 at
     /// least), a NaN or infinite coordinate, a parameter out of range, ...
+    /// (Errors `parse3d-cloud` wraps from `parse3d-core` come as [`SurfaceError::Core`].)
     #[error(transparent)]
-    Cloud(#[from] CloudError),
+    Cloud(CloudError),
     /// An error of `parse3d-core`: a parameter out of range ([`CoreError::InvalidParameter`]), an invalid
     /// mesh, a NaN coordinate ([`CoreError::NonFinite`]), file I/O, ...
     #[error(transparent)]
     Core(#[from] CoreError),
+}
+
+impl From<CloudError> for SurfaceError {
+    fn from(e: CloudError) -> Self {
+        match e {
+            CloudError::Core(c) => Self::Core(c),
+            e => Self::Cloud(e),
+        }
+    }
 }
 
 impl SurfaceError {

@@ -21,25 +21,30 @@ use crate::grid::{MAX_COORD, SparseGrid, vertices_near};
 use crate::{OrientedPoints, SurfaceError};
 use parse3d_core::TriMesh;
 
+/// The grid origin's offset, in cells, from a whole number of cells below the samples' bounds.
+const GRID_OFFSET: f64 = 0.381_966;
+
 /// Parameters of [`reconstruct_fssr`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FssrParams {
-    /// Each sample's `σ` is its scale (mean distance to its 2 nearest neighbours) times this (> 0; default 2:
-    /// support of 6 sample spacings, which bridges the gaps of an uneven cloud).
+    /// Each sample's `σ` is its scale (mean distance to its 2 nearest neighbours, as the seed sets it) times
+    /// this (> 0; default 2: with 1, random gaps in a uniform sample already fall below any useful
+    /// confidence).
     pub scale_factor: f64,
     /// Scales above this multiple of the median scale are clamped to it, so isolated outliers do not smear
-    /// over the object (> 0; default 3).
+    /// over the object (> 0; default 2). The grid is evaluated by gathering the samples within `3σ` of
+    /// the largest `σ`, so this bounds the cost too.
     pub max_scale_ratio: f64,
     /// Grid cell size as a fraction of the median `σ` (> 0; default 0.5).
     pub grid_factor: f64,
     /// Grid vertices whose confidence `W = Σ wᵢ` is at most this are not trusted and no surface passes
-    /// through their cells (≥ 0; default 1: about one sample's full weight).
+    /// through their cells (≥ 0; default 0.5: half of one sample's full weight).
     pub confidence_threshold: f64,
 }
 
 impl Default for FssrParams {
     fn default() -> Self {
-        Self { scale_factor: 2.0, max_scale_ratio: 3.0, grid_factor: 0.5, confidence_threshold: 1.0 }
+        Self { scale_factor: 2.0, max_scale_ratio: 2.0, grid_factor: 0.5, confidence_threshold: 0.5 }
     }
 }
 
@@ -83,12 +88,16 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
     let sigma_max = params.scale_factor * cap;
     let h = params.grid_factor * params.scale_factor * med;
     let (lo, hi) = parse3d_core::geometry::vec3::bounds_f32(pts);
-    let origin = lo.map(|v| v - 4.0 * sigma_max);
+    // The grid is offset by a fraction of a cell so that planar faces at the samples' bounds do not fall on
+    // grid planes (where the function is exactly zero and the contour degenerates).
+    let origin = lo.map(|v| v - 4.0 * sigma_max - GRID_OFFSET * h);
     let cells = (0..3).map(|d| ((hi[d] - origin[d] + 4.0 * sigma_max) / h).ceil() as i64).max().unwrap_or(0);
     if cells > MAX_COORD {
         return Err(SurfaceError::invalid("FSSR grid_factor", format!("the grid would need {cells} cells along an axis, at most {MAX_COORD} are possible; raise grid_factor")));
     }
-    let keys = vertices_near(pts, &origin, h, 2);
+    // Vertices out to 1.5 median σ from the samples' cells: the surface passes within about σ of them.
+    let reach = (1.5 * params.scale_factor * med / h).ceil() as i64;
+    let keys = vertices_near(pts, &origin, h, reach);
     let tree = KdTree::new(pts)?;
     let mut values = vec![0f32; keys.len()];
     let mut ok = vec![false; keys.len()];

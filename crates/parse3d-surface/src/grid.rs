@@ -54,25 +54,31 @@ pub(crate) fn cell_of(p: &[f32; 3], origin: &[f64; 3], h: f64) -> [i64; 3] {
     [0, 1, 2].map(|d| ((p[d] as f64 - origin[d]) / h).floor() as i64)
 }
 
-/// The sorted, distinct grid vertices within `reach` cells of some point's cell (the vertices of the cells
-/// `cell − reach + 1 ..= cell + reach − 1` and one more), clamped to the grid.
+/// The sorted, distinct grid vertices of the cells within `reach` cells (per axis) of a point's cell, clamped
+/// to the grid: the occupied cells, dilated one axis at a time (so the work grows with the result, not with
+/// `reach³` per point).
 pub(crate) fn vertices_near(points: &[[f32; 3]], origin: &[f64; 3], h: f64, reach: i64) -> Vec<u64> {
-    let mut keys: Vec<u64> = points
-        .par_iter()
-        .with_min_len(256)
-        .flat_map_iter(|p| {
-            let c = cell_of(p, origin, h);
-            let r = -reach + 1..=reach;
-            r.clone().flat_map(move |dz| {
-                let r = r.clone();
-                r.clone().flat_map(move |dy| {
-                    r.clone().map(move |dx| pack([c[0] + dx, c[1] + dy, c[2] + dz].map(|v| v.clamp(0, MAX_COORD))))
-                })
-            })
-        })
-        .collect();
+    let mut keys: Vec<u64> =
+        points.par_iter().map(|p| pack(cell_of(p, origin, h).map(|v| v.clamp(0, MAX_COORD)))).collect();
     keys.par_sort_unstable();
     keys.dedup();
+    for axis in 0..3 {
+        let mut grown: Vec<u64> = keys
+            .par_iter()
+            .with_min_len(1024)
+            .flat_map_iter(|&k| {
+                let c = unpack(k);
+                (-reach..=reach + 1).map(move |o| {
+                    let mut q = c;
+                    q[axis] = (q[axis] + o).clamp(0, MAX_COORD);
+                    pack(q)
+                })
+            })
+            .collect();
+        grown.par_sort_unstable();
+        grown.dedup();
+        keys = grown;
+    }
     keys
 }
 

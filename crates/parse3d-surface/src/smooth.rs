@@ -25,11 +25,14 @@ pub struct SmoothParams {
     pub tolerance: f64,
     /// Conjugate-gradient iterations per solve at most (default 500).
     pub max_cg_iterations: usize,
+    /// Rescale a closed mesh about its centroid after each step to keep its enclosed volume, as Desbrun et
+    /// al. do (curvature flow alone shrinks it; default true).
+    pub preserve_volume: bool,
 }
 
 impl Default for SmoothParams {
     fn default() -> Self {
-        Self { iterations: 5, time_step: 1.0, tolerance: 1e-6, max_cg_iterations: 500 }
+        Self { iterations: 5, time_step: 1.0, tolerance: 1e-6, max_cg_iterations: 500, preserve_volume: true }
     }
 }
 
@@ -50,17 +53,50 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
     let mut x: Vec<[f64; 3]> = mesh.positions.iter().map(|p| p.map(f64::from)).collect();
     let edge = mean_edge_length(&x, &mesh.triangles);
     let tau = params.time_step * edge * edge;
+    let volume = (params.preserve_volume && crate::clean::is_closed(mesh)).then(|| signed_volume(&x, &mesh.triangles));
     for _ in 0..params.iterations {
-        let (k, mass) = cotangent_system(&x, &mesh.triangles, tau);
-        let b: Vec<[f64; 3]> = x.par_iter().zip(&mass).map(|(p, m)| p.map(|v| v * m)).collect();
-        let diag = k.diagonal();
-        let s = pcg(|u, v| k.mul(u, v), &diag, &b, &mut x, params.tolerance, params.max_cg_iterations);
+        // `(M + τK) Xⁿ⁺¹ = M Xⁿ` as `(M + τK) Δ = −τK Xⁿ`: the right side does not change when the mesh moves
+        // (K annihilates translations), so neither does the solve's accuracy.
+        let (a, stiffness) = cotangent_system(&x, &mesh.triangles, tau);
+        let mut b = vec![[0.0; 3]; x.len()];
+        stiffness.mul(&x, &mut b);
+        b.par_iter_mut().for_each(|v| *v = v.map(|c| -c));
+        let mut delta = vec![[0.0; 3]; x.len()];
+        let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &b, &mut delta, params.tolerance, params.max_cg_iterations);
         if s.residual > 100.0 * params.tolerance {
             return Err(SurfaceError::NotConverged { what: "curvature-flow step".into(), iterations: s.iterations, residual: s.residual });
+        }
+        x.par_iter_mut().zip(&delta).for_each(|(p, d)| *p = [p[0] + d[0], p[1] + d[1], p[2] + d[2]]);
+        if let Some(v0) = volume {
+            rescale_to_volume(&mut x, &mesh.triangles, v0);
         }
     }
     out.positions = x.iter().map(|p| p.map(|v| v as f32)).collect();
     Ok(out)
+}
+
+/// The signed volume enclosed by the triangles (positive for outward winding), about the first vertex.
+fn signed_volume(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
+    let o = x[tris[0][0] as usize];
+    tris.par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| sub(x[i as usize], o));
+            dot(a, cross(b, c)) / 6.0
+        })
+        .sum()
+}
+
+/// Scales `x` about its vertex centroid so the enclosed volume becomes `v0` (unchanged when either volume is
+/// not positive).
+fn rescale_to_volume(x: &mut [[f64; 3]], tris: &[[u32; 3]], v0: f64) {
+    let v = signed_volume(x, tris);
+    if !(v > 0.0 && v0 > 0.0) {
+        return;
+    }
+    let s = (v0 / v).cbrt();
+    let n = x.len() as f64;
+    let c = x.iter().fold([0.0; 3], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]);
+    x.par_iter_mut().for_each(|p| *p = [0, 1, 2].map(|d| c[d] + s * (p[d] - c[d])));
 }
 
 fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
@@ -71,10 +107,15 @@ fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
     sum / (3 * tris.len()) as f64
 }
 
-/// `M + τ K` and the lumped masses `M` at positions `x`. Unused vertices get a unit mass (they stay put).
-fn cotangent_system(x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) -> (Csr, Vec<f64>) {
+/// Edge weights above this are clamped: slivers' cotangents would otherwise dominate the system.
+const MAX_WEIGHT: f64 = 10.0;
+
+/// `M + τ K` and `τ K` at positions `x`. Each edge's weight `½(cot α + cot β)` is clamped to
+/// `[0, MAX_WEIGHT]`, which keeps `K` positive semi-definite and well conditioned on contoured meshes. Unused
+/// vertices get a unit mass (they stay put).
+fn cotangent_system(x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) -> (Csr, Csr) {
     let mut mass = vec![0.0f64; x.len()];
-    let mut triplets: Vec<(u32, u32, f64)> = Vec::with_capacity(tris.len() * 9 + x.len());
+    let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(tris.len() * 3);
     for t in tris {
         let p = t.map(|i| x[i as usize]);
         let area = 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])));
@@ -85,17 +126,27 @@ fn cotangent_system(x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) -> (Csr, Vec<f6
             let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
             let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
             let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
-            let w = 0.5 * tau * dot(u, v) / c;
-            triplets.extend([(i, j, -w), (j, i, -w), (i, i, w), (j, j, w)]);
+            edges.push((i.min(j), i.max(j), 0.5 * dot(u, v) / c));
         }
     }
-    for (i, m) in mass.iter_mut().enumerate() {
-        if !(*m > 0.0) {
-            *m = 1.0;
+    edges.par_sort_unstable_by_key(|e| (e.0, e.1));
+    let mut triplets: Vec<(u32, u32, f64)> = Vec::with_capacity(edges.len() * 4 + x.len());
+    let mut k = 0;
+    while k < edges.len() {
+        let (i, j) = (edges[k].0, edges[k].1);
+        let mut w = 0.0;
+        while k < edges.len() && (edges[k].0, edges[k].1) == (i, j) {
+            w += edges[k].2;
+            k += 1;
         }
-        triplets.push((i as u32, i as u32, *m));
+        let w = tau * w.clamp(0.0, MAX_WEIGHT);
+        triplets.extend([(i, j, -w), (j, i, -w), (i, i, w), (j, j, w)]);
     }
-    (Csr::from_triplets(x.len(), triplets), mass)
+    let stiffness = Csr::from_triplets(x.len(), triplets.clone());
+    for (i, m) in mass.iter().enumerate() {
+        triplets.push((i as u32, i as u32, if *m > 0.0 { *m } else { 1.0 }));
+    }
+    (Csr::from_triplets(x.len(), triplets), stiffness)
 }
 
 #[cfg(test)]

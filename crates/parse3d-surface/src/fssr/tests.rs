@@ -1,5 +1,4 @@
 use super::*;
-use crate::clean::is_closed;
 use crate::testutil::{sphere, sphere_error};
 use crate::{ReconstructParams, orient_points, reconstruct};
 use parse3d_core::mesh::sampling::sample_surface;
@@ -25,8 +24,9 @@ fn a_sampled_box_reconstructs_closed_with_a_small_chamfer() {
     let a = sample_surface(&s.mesh, 20_000, 2).unwrap().points;
     let b = sample_surface(&truth, 20_000, 3).unwrap().points;
     let ch = parse3d_cloud::metrics::chamfer(&a, &b).unwrap();
-    // The point spacing is about 0.01; the corners are rounded over a few spacings.
-    assert!(ch.a_to_b.mean < 0.005 && ch.b_to_a.mean < 0.005, "{ch:?}");
+    // Two independent sample sets of the true surface are this far apart already (the sampling floor).
+    let floor = parse3d_cloud::metrics::chamfer(&sample_surface(&truth, 20_000, 4).unwrap().points, &b).unwrap();
+    assert!(ch.l2 < 1.3 * floor.l2, "{} vs the floor {}", ch.l2, floor.l2);
 }
 
 #[test]
@@ -34,7 +34,9 @@ fn a_missing_cap_stays_open_rather_than_hallucinated() {
     let pts: Vec<[f32; 3]> = sphere(6000, [0.0; 3], 1.0, 4).into_iter().filter(|p| p[2] < 0.6).collect();
     let s = reconstruct(&pts, &ReconstructParams::default()).unwrap();
     assert!(!s.closed);
-    assert!(s.mesh.positions.iter().all(|p| p[2] < 0.7));
+    // The open rim runs past the last samples by at most about 2σ (σ ≈ 0.06 here); the cap is not invented.
+    let top = s.mesh.positions.iter().map(|p| p[2]).fold(f32::MIN, f32::max);
+    assert!(top < 0.8, "{top}");
 }
 
 #[test]

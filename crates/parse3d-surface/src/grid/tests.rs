@@ -1,29 +1,6 @@
 use super::*;
 use crate::clean::is_closed;
-
-fn sphere_grid(n: i64, r: f64) -> SparseGrid {
-    let h = 2.0 * (r + 0.3) / n as f64;
-    let origin = [-(r + 0.3); 3];
-    let mut keys = Vec::new();
-    for z in 0..=n {
-        for y in 0..=n {
-            for x in 0..=n {
-                keys.push(pack([x, y, z]));
-            }
-        }
-    }
-    keys.sort_unstable();
-    let values = keys
-        .iter()
-        .map(|&k| {
-            let c = unpack(k);
-            let p = [0, 1, 2].map(|d| origin[d] + h * c[d] as f64);
-            ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - r) as f32
-        })
-        .collect();
-    let ok = vec![true; keys.len()];
-    SparseGrid { origin, h, keys, values, ok }
-}
+use crate::testutil::sphere_grid;
 
 #[test]
 fn pack_round_trips() {

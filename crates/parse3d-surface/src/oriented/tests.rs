@@ -22,7 +22,7 @@ fn bad_clouds_are_typed_errors() {
     assert!(matches!(orient_points(&pts, 6), Err(SurfaceError::Cloud(parse3d_cloud::CloudError::TooFewPoints { .. }))));
     let mut pts = sphere(50, [0.0; 3], 1.0, 2);
     pts[7][2] = f32::NAN;
-    assert!(matches!(orient_points(&pts, 6), Err(SurfaceError::Cloud(_))));
+    assert!(matches!(orient_points(&pts, 6), Err(SurfaceError::Core(parse3d_core::CoreError::NonFinite { .. }))));
     let line: Vec<[f32; 3]> = (0..50).map(|i| [i as f32, 2.0 * i as f32, 0.5]).collect();
     assert!(matches!(orient_points(&line, 6), Err(SurfaceError::Collinear { .. })));
     let same = vec![[1.0f32; 3]; 20];

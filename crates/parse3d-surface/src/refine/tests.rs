@@ -28,7 +28,7 @@ fn bad_clouds_are_typed_errors_and_a_plane_is_flagged_open() {
     assert!(matches!(refine_cloud(&few, &p), Err(SurfaceError::Cloud(CloudError::TooFewPoints { needed: 10, .. }))));
     let mut nan = sphere(100, [0.0; 3], 1.0, 1);
     nan[3][0] = f32::NAN;
-    assert!(matches!(refine_cloud(&nan, &p), Err(SurfaceError::Cloud(_))));
+    assert!(matches!(refine_cloud(&nan, &p), Err(SurfaceError::Core(parse3d_core::CoreError::NonFinite { .. }))));
     let line: Vec<[f32; 3]> = (0..100).map(|i| [0.01 * i as f32, 0.0, 1.0]).collect();
     assert!(matches!(reconstruct(&line, &p.reconstruct), Err(SurfaceError::Collinear { .. })));
     let plane: Vec<[f32; 3]> = (0..2500).map(|i| [0.02 * (i % 50) as f32, 0.02 * (i / 50) as f32, 0.3]).collect();

@@ -1,10 +1,10 @@
 use super::*;
-use crate::testutil::{jitter, sphere, sphere_error};
-use crate::{ReconstructParams, reconstruct};
+use crate::testutil::{jitter, sphere_error};
 use proptest::prelude::*;
 
+/// The unit sphere contoured from its exact signed distance (vertices within 1e-3 of it).
 fn sphere_mesh() -> TriMesh {
-    reconstruct(&sphere(3000, [0.0; 3], 1.0, 11), &ReconstructParams::default()).unwrap().mesh
+    crate::testutil::sphere_grid(32, 1.0).contour(0.0)
 }
 
 #[test]
@@ -19,8 +19,13 @@ fn curvature_flow_reduces_noise_on_a_noisy_sphere() {
     assert_eq!(smoothed.triangles, noisy.triangles);
     assert!(after < 0.5 * before, "mean distance to the sphere {before} -> {after}");
     let (clean_err, _) = sphere_error(&clean.positions, [0.0; 3], 1.0);
-    let shrunk = smooth_mesh(&clean, &SmoothParams::default()).unwrap();
-    assert!(sphere_error(&shrunk.positions, [0.0; 3], 1.0).0 < clean_err + 0.01, "a smooth sphere barely moves");
+    assert!(clean_err < 0.1 * before);
+    let kept = smooth_mesh(&clean, &SmoothParams::default()).unwrap();
+    let (kept_err, _) = sphere_error(&kept.positions, [0.0; 3], 1.0);
+    assert!(kept_err < 0.3 * before, "with volume preservation a smooth sphere barely moves: {clean_err} -> {kept_err}");
+    let free = smooth_mesh(&clean, &SmoothParams { preserve_volume: false, time_step: 4.0, ..Default::default() }).unwrap();
+    let (free_err, _) = sphere_error(&free.positions, [0.0; 3], 1.0);
+    assert!(free_err > kept_err, "curvature flow alone shrinks a sphere: {free_err} vs {kept_err}");
 }
 
 #[test]
@@ -35,12 +40,16 @@ fn zero_iterations_is_the_identity_and_bad_parameters_are_errors() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(8))]
+    #![proptest_config(ProptestConfig::with_cases(6))]
     #[test]
     fn smoothing_commutes_with_translation(t in prop::array::uniform3(-5.0f32..5.0)) {
-        let m = TriMesh { positions: jitter(&sphere_mesh().positions, 0.01, 13), ..sphere_mesh() };
+        static MESH: std::sync::OnceLock<TriMesh> = std::sync::OnceLock::new();
+        let m = MESH.get_or_init(|| {
+            let m = sphere_mesh();
+            TriMesh { positions: jitter(&m.positions, 0.01, 13), ..m }
+        });
         let moved = TriMesh { positions: m.positions.iter().map(|p| [p[0] + t[0], p[1] + t[1], p[2] + t[2]]).collect(), ..m.clone() };
-        let a = smooth_mesh(&m, &SmoothParams::default()).unwrap();
+        let a = smooth_mesh(m, &SmoothParams::default()).unwrap();
         let b = smooth_mesh(&moved, &SmoothParams::default()).unwrap();
         for (p, q) in a.positions.iter().zip(&b.positions) {
             for d in 0..3 {

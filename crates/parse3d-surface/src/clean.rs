@@ -44,7 +44,8 @@ pub fn clean_mesh(mesh: &TriMesh, params: &CleanParams) -> Result<(TriMesh, Clea
         return Err(SurfaceError::invalid("min_component_fraction", format!("expected a value in [0, 1], found {f}")));
     }
     mesh.validate()?;
-    let mut m = TriMesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), normals: None, uvs: None };
+    let mut m =
+        TriMesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), normals: None, uvs: None };
     let degenerate_triangles = m.remove_degenerate_triangles();
     let mut order: Vec<(u32, [u32; 3])> =
         m.triangles.par_iter().enumerate().map(|(i, t)| (i as u32, sorted(*t))).collect();

@@ -12,7 +12,9 @@ use parse3d_core::CoreError;
 pub enum SurfaceError {
     /// The points span no surface at all: they are all (nearly) on one line or at one position, so no plane
     /// can be fitted. Pass points that span two directions at least.
-    #[error("{what}: the points are collinear (extent {extents:?} along their principal axes); no surface passes through them")]
+    #[error(
+        "{what}: the points are collinear (extent {extents:?} along their principal axes); no surface passes through them"
+    )]
     Collinear {
         /// The input at fault.
         what: String,

@@ -35,7 +35,8 @@ pub struct FssrParams {
     /// over the object (> 0; default 2). The grid is evaluated by gathering the samples within `3σ` of
     /// the largest `σ`, so this bounds the cost too.
     pub max_scale_ratio: f64,
-    /// Grid cell size as a fraction of the median `σ` (> 0; default 0.5).
+    /// Grid cell size as a fraction of the median `σ` (> 0; default 0.75: 0.5 is about 30 % more accurate on
+    /// a sphere and 2–3× slower).
     pub grid_factor: f64,
     /// Grid vertices whose confidence `W = Σ wᵢ` is at most this are not trusted and no surface passes
     /// through their cells (≥ 0; default 0.5: half of one sample's full weight).
@@ -44,7 +45,7 @@ pub struct FssrParams {
 
 impl Default for FssrParams {
     fn default() -> Self {
-        Self { scale_factor: 2.0, max_scale_ratio: 2.0, grid_factor: 0.5, confidence_threshold: 0.5 }
+        Self { scale_factor: 2.0, max_scale_ratio: 2.0, grid_factor: 0.75, confidence_threshold: 0.5 }
     }
 }
 
@@ -55,7 +56,10 @@ impl FssrParams {
         crate::error::check_positive("FSSR grid_factor", self.grid_factor)?;
         let c = self.confidence_threshold;
         if !(c.is_finite() && c >= 0.0) {
-            return Err(SurfaceError::invalid("FSSR confidence_threshold", format!("expected a finite value >= 0, found {c}")));
+            return Err(SurfaceError::invalid(
+                "FSSR confidence_threshold",
+                format!("expected a finite value >= 0, found {c}"),
+            ));
         }
         Ok(())
     }
@@ -79,8 +83,10 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
     params.check()?;
     let pts = &samples.points;
     let med = median(&samples.scales);
-    if !(med > 0.0) {
-        return Err(parse3d_core::CoreError::degenerate("FSSR samples", "the median scale is zero (duplicate points)").into());
+    if med.is_nan() || med <= 0.0 {
+        return Err(
+            parse3d_core::CoreError::degenerate("FSSR samples", "the median scale is zero (duplicate points)").into()
+        );
     }
     let cap = params.max_scale_ratio * med;
     let sigmas: Vec<f64> =
@@ -93,10 +99,15 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
     let origin = lo.map(|v| v - 4.0 * sigma_max - GRID_OFFSET * h);
     let cells = (0..3).map(|d| ((hi[d] - origin[d] + 4.0 * sigma_max) / h).ceil() as i64).max().unwrap_or(0);
     if cells > MAX_COORD {
-        return Err(SurfaceError::invalid("FSSR grid_factor", format!("the grid would need {cells} cells along an axis, at most {MAX_COORD} are possible; raise grid_factor")));
+        return Err(SurfaceError::invalid(
+            "FSSR grid_factor",
+            format!(
+                "the grid would need {cells} cells along an axis, at most {MAX_COORD} are possible; raise grid_factor"
+            ),
+        ));
     }
-    // Vertices out to 1.5 median σ from the samples' cells: the surface passes within about σ of them.
-    let reach = (1.5 * params.scale_factor * med / h).ceil() as i64;
+    // Vertices out to one median σ from the samples' cells: the surface passes within about σ of them.
+    let reach = (params.scale_factor * med / h).ceil() as i64;
     let keys = vertices_near(pts, &origin, h, reach);
     let tree = KdTree::new(pts)?;
     let mut values = vec![0f32; keys.len()];

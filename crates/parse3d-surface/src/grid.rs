@@ -116,7 +116,9 @@ impl SparseGrid {
         let crossings: Vec<(u64, [f32; 3])> = (0..self.keys.len())
             .into_par_iter()
             .with_min_len(512)
-            .flat_map_iter(|v| (1..8).filter_map(move |dir| self.crossing(v, dir, iso).map(|p| ((v * 7 + dir - 1) as u64, p))))
+            .flat_map_iter(|v| {
+                (1..8).filter_map(move |dir| self.crossing(v, dir, iso).map(|p| ((v * 7 + dir - 1) as u64, p)))
+            })
             .collect();
         let edge_ids: Vec<u64> = crossings.iter().map(|c| c.0).collect();
         let positions: Vec<[f32; 3]> = crossings.into_iter().map(|c| c.1).collect();

@@ -71,7 +71,7 @@ fn principal_extents(points: &[[f32; 3]]) -> [f64; 3] {
 pub fn orient_points(points: &[[f32; 3]], k: usize) -> Result<OrientedPoints, SurfaceError> {
     check_cloud("surface reconstruction points", points, MIN_POINTS)?;
     let extents = principal_extents(points);
-    if !(extents[0] > 0.0) || extents[1] <= FLAT * extents[0] {
+    if extents[0].is_nan() || extents[0] <= 0.0 || extents[1] <= FLAT * extents[0] {
         return Err(SurfaceError::Collinear { what: "surface reconstruction points".into(), extents });
     }
     let planar = extents[2] <= FLAT * extents[0];

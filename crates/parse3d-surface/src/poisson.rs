@@ -98,7 +98,10 @@ pub fn reconstruct_poisson(samples: &OrientedPoints, params: &PoissonParams) -> 
         return Err(SurfaceError::invalid("Poisson depth", format!("expected 4..=8, found {}", params.depth)));
     }
     if !(params.screening.is_finite() && params.screening >= 0.0) {
-        return Err(SurfaceError::invalid("Poisson screening", format!("expected a finite value >= 0, found {}", params.screening)));
+        return Err(SurfaceError::invalid(
+            "Poisson screening",
+            format!("expected a finite value >= 0, found {}", params.screening),
+        ));
     }
     crate::error::check_positive("Poisson tolerance", params.tolerance)?;
     let (lo, hi) = parse3d_core::geometry::vec3::bounds_f32(&samples.points);
@@ -119,15 +122,23 @@ pub fn reconstruct_poisson(samples: &OrientedPoints, params: &PoissonParams) -> 
         coarse = Some(level);
     }
     let level = coarse.ok_or_else(|| SurfaceError::invalid("Poisson depth", "no level was solved"))?;
-    let iso = samples.points.par_iter().map(|p| {
-        let mut v = 0.0;
-        level.splat(p, [0.0; 3], |i, w| v += w * chi[i][0]);
-        v
-    }).sum::<f64>() / samples.points.len() as f64;
+    let iso = samples
+        .points
+        .par_iter()
+        .map(|p| {
+            let mut v = 0.0;
+            level.splat(p, [0.0; 3], |i, w| v += w * chi[i][0]);
+            v
+        })
+        .sum::<f64>()
+        / samples.points.len() as f64;
     let grid = contour_grid(samples, &level, &chi, params.trim_cells);
     let mesh = grid.contour(iso as f32);
     if mesh.triangles.is_empty() {
-        return Err(SurfaceError::EmptySurface { what: "screened Poisson".into(), detail: format!("the level set at {iso} misses the grid") });
+        return Err(SurfaceError::EmptySurface {
+            what: "screened Poisson".into(),
+            detail: format!("the level set at {iso} misses the grid"),
+        });
     }
     Ok(mesh)
 }
@@ -172,12 +183,24 @@ fn solve_level(samples: &OrientedPoints, level: &Level, params: &PoissonParams, 
             for (cx, o) in out.iter_mut().enumerate() {
                 let v = base + cx;
                 let mut s = diag[v] * u[v][0];
-                if cx > 0 { s -= u[v - 1][0]; }
-                if cx + 1 < m { s -= u[v + 1][0]; }
-                if cy > 0 { s -= u[v - m][0]; }
-                if cy + 1 < m { s -= u[v + m][0]; }
-                if cz > 0 { s -= u[v - m * m][0]; }
-                if cz + 1 < m { s -= u[v + m * m][0]; }
+                if cx > 0 {
+                    s -= u[v - 1][0];
+                }
+                if cx + 1 < m {
+                    s -= u[v + 1][0];
+                }
+                if cy > 0 {
+                    s -= u[v - m][0];
+                }
+                if cy + 1 < m {
+                    s -= u[v + m][0];
+                }
+                if cz > 0 {
+                    s -= u[v - m * m][0];
+                }
+                if cz + 1 < m {
+                    s -= u[v + m * m][0];
+                }
                 o[0] = s;
             }
         });
@@ -208,7 +231,9 @@ fn prolongate(coarse: &Level, chi: &[[f64; 1]], fine: &Level) -> Vec<[f64; 1]> {
 fn contour_grid(samples: &OrientedPoints, level: &Level, chi: &[[f64; 1]], trim: usize) -> SparseGrid {
     let m = level.m as i64;
     let keys: Vec<u64> = if trim == 0 {
-        (0..level.m.pow(3)).map(|v| pack([v % level.m, v / level.m % level.m, v / (level.m * level.m)].map(|x| x as i64))).collect::<Vec<_>>()
+        (0..level.m.pow(3))
+            .map(|v| pack([v % level.m, v / level.m % level.m, v / (level.m * level.m)].map(|x| x as i64)))
+            .collect::<Vec<_>>()
     } else {
         vertices_near(&samples.points, &level.origin, level.h, trim as i64)
     };

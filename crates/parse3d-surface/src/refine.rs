@@ -4,8 +4,15 @@
 use parse3d_core::TriMesh;
 use parse3d_core::mesh::sampling::sample_poisson_disk;
 
+use parse3d_cloud::error::check_cloud;
+use parse3d_cloud::outliers::{select, statistical_outliers};
+
 use crate::clean::{CleanParams, CleanReport, clean_mesh, is_closed};
-use crate::{FssrParams, PoissonParams, SmoothParams, SurfaceError, orient_points, reconstruct_fssr, reconstruct_poisson, smooth_mesh};
+use crate::oriented::MIN_POINTS;
+use crate::{
+    FssrParams, PoissonParams, SmoothParams, SurfaceError, orient_points, reconstruct_fssr, reconstruct_poisson,
+    smooth_mesh,
+};
 
 /// The surface reconstruction method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -71,16 +78,30 @@ pub fn reconstruct(points: &[[f32; 3]], params: &ReconstructParams) -> Result<Su
     };
     let (mut mesh, cleaning) = clean_mesh(&raw, &params.clean)?;
     if mesh.triangles.is_empty() {
-        return Err(SurfaceError::EmptySurface { what: "reconstruction".into(), detail: "cleaning removed every triangle".into() });
+        return Err(SurfaceError::EmptySurface {
+            what: "reconstruction".into(),
+            detail: "cleaning removed every triangle".into(),
+        });
     }
     mesh.compute_vertex_normals();
     Ok(Surface { closed: is_closed(&mesh), planar: samples.planar, mesh, cleaning })
 }
 
 /// Parameters of [`refine_cloud`].
+///
+/// The defaults differ from [`ReconstructParams::default`] (the seed's kNN-6 normals) in two ways measured
+/// on noisy synthetic shapes (a box and a sphere with Gaussian noise of 1 % of the diagonal and 5 %
+/// outliers): a statistical outlier filter first, and normals from 16 neighbours. Without them the noisy
+/// normals and the outliers' blobs make the surface worse than the raw points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineParams {
-    /// Reconstruction (normals, method, cleaning).
+    /// Neighbours of the statistical outlier filter run first (`parse3d_cloud::outliers`; 0 turns it off;
+    /// default 16).
+    pub outlier_k: usize,
+    /// Points whose mean neighbour distance exceeds the cloud's mean by this many standard deviations are
+    /// dropped (> 0; default 2, as in Open3D's examples).
+    pub outlier_std_ratio: f64,
+    /// Reconstruction (normals, method, cleaning; default normals from 16 neighbours).
     pub reconstruct: ReconstructParams,
     /// Curvature-flow smoothing of the surface.
     pub smooth: SmoothParams,
@@ -92,7 +113,14 @@ pub struct RefineParams {
 
 impl Default for RefineParams {
     fn default() -> Self {
-        Self { reconstruct: ReconstructParams::default(), smooth: SmoothParams::default(), points: 2466, seed: 0 }
+        Self {
+            outlier_k: 16,
+            outlier_std_ratio: 2.0,
+            reconstruct: ReconstructParams { normal_k: 16, ..Default::default() },
+            smooth: SmoothParams::default(),
+            points: 2466,
+            seed: 0,
+        }
     }
 }
 
@@ -107,16 +135,25 @@ pub struct Refined {
     pub surface: Surface,
 }
 
-/// Refines a cloud the seed's way: [`reconstruct`], [`smooth_mesh`], then `params.points` Poisson-disk
-/// samples of the smoothed surface.
+/// Refines a cloud the seed's way: the outlier filter (unless `outlier_k` is 0), [`reconstruct`],
+/// [`smooth_mesh`], then `params.points` Poisson-disk samples of the smoothed surface.
 ///
 /// # Errors
-/// [`SurfaceError::Core`] with `InvalidParameter` for `points` of 0, and those of [`reconstruct`],
-/// [`smooth_mesh`] and the sampling (a surface of zero area).
+/// [`SurfaceError::Core`] with `InvalidParameter` for `points` of 0 or a bad outlier parameter, and those of
+/// [`reconstruct`], [`smooth_mesh`] and the sampling (a surface of zero area).
 pub fn refine_cloud(points: &[[f32; 3]], params: &RefineParams) -> Result<Refined, SurfaceError> {
     if params.points == 0 {
         return Err(SurfaceError::invalid("refined point count", "expected at least 1 point, found 0"));
     }
+    let filtered;
+    let points = if params.outlier_k > 0 {
+        check_cloud("refinement points", points, MIN_POINTS)?;
+        let kept = statistical_outliers(points, params.outlier_k.min(points.len() - 1), params.outlier_std_ratio)?;
+        filtered = select(points, &kept)?;
+        &filtered[..]
+    } else {
+        points
+    };
     let mut surface = reconstruct(points, &params.reconstruct)?;
     let mut mesh = smooth_mesh(&surface.mesh, &params.smooth)?;
     mesh.compute_vertex_normals();

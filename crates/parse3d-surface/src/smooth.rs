@@ -19,7 +19,8 @@ use crate::sparse::{Csr, pcg};
 pub struct SmoothParams {
     /// Implicit steps (default 5, the seed's).
     pub iterations: usize,
-    /// The step `τ` in units of the squared mean edge length (> 0; default 1).
+    /// The step `τ` in units of the squared mean edge length (> 0; default 0.3: five steps damp bumps of a
+    /// few edges' wavelength, as a contoured surface has, and barely move longer ones).
     pub time_step: f64,
     /// Relative residual at which each solve stops (> 0; default 1e-6).
     pub tolerance: f64,
@@ -32,7 +33,7 @@ pub struct SmoothParams {
 
 impl Default for SmoothParams {
     fn default() -> Self {
-        Self { iterations: 5, time_step: 1.0, tolerance: 1e-6, max_cg_iterations: 500, preserve_volume: true }
+        Self { iterations: 5, time_step: 0.3, tolerance: 1e-6, max_cg_iterations: 500, preserve_volume: true }
     }
 }
 
@@ -46,7 +47,8 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
     crate::error::check_positive("smoothing time_step", params.time_step)?;
     crate::error::check_positive("smoothing tolerance", params.tolerance)?;
     mesh.validate()?;
-    let mut out = TriMesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), normals: None, uvs: None };
+    let mut out =
+        TriMesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), normals: None, uvs: None };
     if mesh.triangles.is_empty() {
         return Ok(out);
     }
@@ -64,7 +66,11 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
         let mut delta = vec![[0.0; 3]; x.len()];
         let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &b, &mut delta, params.tolerance, params.max_cg_iterations);
         if s.residual > 100.0 * params.tolerance {
-            return Err(SurfaceError::NotConverged { what: "curvature-flow step".into(), iterations: s.iterations, residual: s.residual });
+            return Err(SurfaceError::NotConverged {
+                what: "curvature-flow step".into(),
+                iterations: s.iterations,
+                residual: s.residual,
+            });
         }
         x.par_iter_mut().zip(&delta).for_each(|(p, d)| *p = [p[0] + d[0], p[1] + d[1], p[2] + d[2]]);
         if let Some(v0) = volume {
@@ -100,10 +106,8 @@ fn rescale_to_volume(x: &mut [[f64; 3]], tris: &[[u32; 3]], v0: f64) {
 }
 
 fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
-    let sum: f64 = tris
-        .par_iter()
-        .map(|t| (0..3).map(|e| dist(x[t[e] as usize], x[t[(e + 1) % 3] as usize])).sum::<f64>())
-        .sum();
+    let sum: f64 =
+        tris.par_iter().map(|t| (0..3).map(|e| dist(x[t[e] as usize], x[t[(e + 1) % 3] as usize])).sum::<f64>()).sum();
     sum / (3 * tris.len()) as f64
 }
 

@@ -42,7 +42,11 @@ impl Csr {
             .into_par_iter()
             .map(|r| {
                 let range = self.row_ptr[r]..self.row_ptr[r + 1];
-                self.cols[range.clone()].iter().zip(&self.vals[range]).find(|(c, _)| **c as usize == r).map_or(0.0, |(_, v)| *v)
+                self.cols[range.clone()]
+                    .iter()
+                    .zip(&self.vals[range])
+                    .find(|(c, _)| **c as usize == r)
+                    .map_or(0.0, |(_, v)| *v)
             })
             .collect()
     }
@@ -72,17 +76,27 @@ pub(crate) struct Solve {
 }
 
 fn dots<const N: usize>(a: &[[f64; N]], b: &[[f64; N]]) -> [f64; N] {
-    a.par_iter().zip(b).with_min_len(4096).fold(|| [0.0; N], |mut s, (u, v)| {
-        for d in 0..N {
-            s[d] += u[d] * v[d];
-        }
-        s
-    }).reduce(|| [0.0; N], |mut s, t| {
-        for d in 0..N {
-            s[d] += t[d];
-        }
-        s
-    })
+    a.par_iter()
+        .zip(b)
+        .with_min_len(4096)
+        .fold(
+            || [0.0; N],
+            |mut s, (u, v)| {
+                for d in 0..N {
+                    s[d] += u[d] * v[d];
+                }
+                s
+            },
+        )
+        .reduce(
+            || [0.0; N],
+            |mut s, t| {
+                for d in 0..N {
+                    s[d] += t[d];
+                }
+                s
+            },
+        )
 }
 
 /// Solves `A x = b` (symmetric positive definite `A`, given as `apply(x, y)`: `y = A x`, and its diagonal)

@@ -67,4 +67,3 @@ pub fn sphere_grid(n: i64, r: f64) -> SparseGrid {
     let ok = vec![true; keys.len()];
     SparseGrid { origin, h, keys, values, ok }
 }
-

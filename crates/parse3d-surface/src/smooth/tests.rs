@@ -22,8 +22,12 @@ fn curvature_flow_reduces_noise_on_a_noisy_sphere() {
     assert!(clean_err < 0.1 * before);
     let kept = smooth_mesh(&clean, &SmoothParams::default()).unwrap();
     let (kept_err, _) = sphere_error(&kept.positions, [0.0; 3], 1.0);
-    assert!(kept_err < 0.3 * before, "with volume preservation a smooth sphere barely moves: {clean_err} -> {kept_err}");
-    let free = smooth_mesh(&clean, &SmoothParams { preserve_volume: false, time_step: 4.0, ..Default::default() }).unwrap();
+    assert!(
+        kept_err < 0.3 * before,
+        "with volume preservation a smooth sphere barely moves: {clean_err} -> {kept_err}"
+    );
+    let free =
+        smooth_mesh(&clean, &SmoothParams { preserve_volume: false, time_step: 4.0, ..Default::default() }).unwrap();
     let (free_err, _) = sphere_error(&free.positions, [0.0; 3], 1.0);
     assert!(free_err > kept_err, "curvature flow alone shrinks a sphere: {free_err} vs {kept_err}");
 }

@@ -72,3 +72,23 @@ def render_depth(
 ) -> npt.NDArray[np.float32]:
     """height x width camera-frame depth z in metres (0 where nothing is hit) of the mesh
     (world coordinates) seen by an OpenCV pinhole camera with rigid 4 x 4 pose ``world_from_camera``."""
+
+def reconstruct_surface(
+    points: npt.ArrayLike, method: str = "fssr", poisson_depth: int = 7
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.int64], bool]:
+    """The surface through a cloud: kNN-6 normals and scales, the FSSR-like implicit surface (``"fssr"``) or
+    screened Poisson (``"poisson"``, grid depth ``poisson_depth``), cleaned. Returns ``(vertices, faces,
+    closed)``; ``closed`` is False for an open surface (coplanar input cannot give a closed one). Raises
+    ValueError for fewer than 10 points, NaN, or collinear points."""
+
+def smooth_mesh(
+    vertices: npt.ArrayLike, faces: npt.ArrayLike, iterations: int = 5, time_step: float = 0.3
+) -> npt.NDArray[np.float32]:
+    """Vertices after ``iterations`` implicit curvature-flow steps (Desbrun et al. 1999, cotangent Laplacian,
+    step ``time_step`` x the squared mean edge length, volume kept for closed meshes)."""
+
+def refine_cloud(
+    points: npt.ArrayLike, n: int = 2466, method: str = "fssr", seed: int = 0
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.int64]]:
+    """The seed's refinement (outlier filter, normals, surface, cleaning, curvature flow, ``n`` Poisson-disk
+    samples). Returns ``(points, normals, vertices, faces)``."""

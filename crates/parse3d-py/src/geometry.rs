@@ -7,5 +7,6 @@ pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     let m = PyModule::new(parent.py(), "geometry")?;
     crate::geometry_mesh::add(&m)?;
     crate::geometry_cloud::add(&m)?;
+    crate::surface::add(&m)?;
     parent.add_submodule(&m)
 }

@@ -15,6 +15,7 @@ mod layout;
 mod pano;
 mod primitives;
 mod scene;
+mod surface;
 mod synth;
 
 /// The native module; `python/parse3d` arranges it into submodules.

@@ -11,13 +11,14 @@ use crate::SurfaceError;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CleanParams {
     /// Components with fewer triangles than this fraction of the largest component's are removed
-    /// (in `[0, 1]`; default 0.05: the seed keeps the object and drops floating debris).
+    /// (in `[0, 1]`; default 0.01: outliers leave debris of a few triangles, while thin parts of an object,
+    /// such as chair legs, can come out as pieces of a few percent).
     pub min_component_fraction: f64,
 }
 
 impl Default for CleanParams {
     fn default() -> Self {
-        Self { min_component_fraction: 0.05 }
+        Self { min_component_fraction: 0.01 }
     }
 }
 

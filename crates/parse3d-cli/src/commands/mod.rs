@@ -14,6 +14,7 @@ pub mod metrics;
 pub mod render;
 pub mod rgbd_to_cloud;
 pub mod scene;
+pub mod surface;
 pub mod synth;
 pub mod synth_library;
 pub mod synth_scene;
@@ -44,6 +45,11 @@ pub enum Command {
     LayoutFit(layout_fit::Args),
     /// Chamfer distances, F-score and (optionally) EMD between two point clouds.
     Metrics(metrics::Args),
+    /// Refine a point cloud the seed's way: normals, FSSR (or Poisson) surface, cleaning, curvature-flow smoothing,
+    /// Poisson-disk resampling; writes the refined cloud and optionally the surface.
+    RefineCloud(surface::RefineArgs),
+    /// Reconstruct a surface mesh (.ply, .obj, .glb) from a point cloud (FSSR-like or screened Poisson).
+    Reconstruct(surface::ReconstructArgs),
     /// Render the depth image of a mesh seen by a pinhole camera (or a panorama): 16-bit mm PNG or f32 metres NPY.
     Render(render::Args),
     /// Back-project an RGB-D frame (NYU, SUN RGB-D, TUM or mm depth) to a coloured point cloud PLY.
@@ -73,6 +79,8 @@ pub fn run(command: Command) -> anyhow::Result<()> {
         Command::Layout(args) => layout::run(args),
         Command::LayoutFit(args) => layout_fit::run(args),
         Command::Metrics(args) => metrics::run(args),
+        Command::RefineCloud(args) => surface::run_refine(args),
+        Command::Reconstruct(args) => surface::run_reconstruct(args),
         Command::Render(args) => render::run(args),
         Command::RgbdToCloud(args) => rgbd_to_cloud::run(args),
         Command::Scene(args) => scene::run(args),

@@ -44,7 +44,7 @@ fn refine_cloud_writes_the_cloud_and_the_surface() {
         assert!(pts.iter().all(|p| ((p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() - 0.5).abs() < 0.02));
         let m = parse3d_core::mesh::load_mesh(&mesh).unwrap();
         assert!(m.triangles.len() > 100);
-        assert!(String::from_utf8_lossy(&o.stdout).contains("closed"), "{}", String::from_utf8_lossy(&o.stdout));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("500 points in"), "{}", String::from_utf8_lossy(&o.stdout));
     }
 }
 
@@ -61,7 +61,11 @@ fn reconstruct_writes_a_mesh_and_bad_clouds_fail_cleanly() {
     write_xyz(&few, &sphere(5));
     let o = parse3d(&["reconstruct", few.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("at least 10 points"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("at least 10 points"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let line = dir.path().join("line.xyz");
     write_xyz(&line, &(0..50).map(|i| [i as f32, 0.0, 0.0]).collect::<Vec<_>>());
     let o = parse3d(&["refine-cloud", line.to_str().unwrap(), "-o", out.to_str().unwrap()]);

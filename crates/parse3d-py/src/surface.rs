@@ -83,7 +83,12 @@ fn refine_cloud<'py>(
     n: usize,
     method: &str,
     seed: u64,
-) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<f32>>, Bound<'py, PyArray2<i64>>)> {
+) -> PyResult<(
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray2<i64>>,
+)> {
     let pts = points_of(points, "points")?;
     let mut params = RefineParams { points: n, seed, ..Default::default() };
     params.reconstruct.method = method_of(method)?;

@@ -32,7 +32,7 @@ pub struct FssrParams {
     /// confidence).
     pub scale_factor: f64,
     /// Scales above this multiple of the median scale are clamped to it, so isolated outliers do not smear
-    /// over the object (> 0; default 2). The grid is evaluated by gathering the samples within `3σ` of
+    /// over the object (> 0; default 1.5). The grid is evaluated by gathering the samples within `3σ` of
     /// the largest `σ`, so this bounds the cost too.
     pub max_scale_ratio: f64,
     /// Grid cell size as a fraction of the median `σ` (> 0; default 0.75: 0.5 is about 30 % more accurate on
@@ -45,7 +45,7 @@ pub struct FssrParams {
 
 impl Default for FssrParams {
     fn default() -> Self {
-        Self { scale_factor: 2.0, max_scale_ratio: 2.0, grid_factor: 0.75, confidence_threshold: 0.5 }
+        Self { scale_factor: 2.0, max_scale_ratio: 1.5, grid_factor: 0.75, confidence_threshold: 0.5 }
     }
 }
 

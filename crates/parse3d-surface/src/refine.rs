@@ -89,10 +89,11 @@ pub fn reconstruct(points: &[[f32; 3]], params: &ReconstructParams) -> Result<Su
 
 /// Parameters of [`refine_cloud`].
 ///
-/// The defaults differ from [`ReconstructParams::default`] (the seed's kNN-6 normals) in two ways measured
-/// on noisy synthetic shapes (a box and a sphere with Gaussian noise of 1 % of the diagonal and 5 %
-/// outliers): a statistical outlier filter first, and normals from 16 neighbours. Without them the noisy
-/// normals and the outliers' blobs make the surface worse than the raw points.
+/// The defaults differ from [`ReconstructParams::default`] (the seed's kNN-6 normals) in ways measured on
+/// noisy synthetic shapes (a box and a sphere with Gaussian noise of 1 % of the diagonal and 5 % outliers):
+/// a statistical outlier filter first, and normals from 16 neighbours (without them the noisy normals and
+/// the outliers' blobs make the surface worse than the raw points); and a grid of one `σ` per cell (FSSR's
+/// `grid_factor` 1), since the surface only has to carry a few thousand resampled points.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineParams {
     /// Neighbours of the statistical outlier filter run first (`parse3d_cloud::outliers`; 0 turns it off;
@@ -116,7 +117,11 @@ impl Default for RefineParams {
         Self {
             outlier_k: 16,
             outlier_std_ratio: 2.0,
-            reconstruct: ReconstructParams { normal_k: 16, ..Default::default() },
+            reconstruct: ReconstructParams {
+                normal_k: 16,
+                fssr: FssrParams { grid_factor: 1.0, ..Default::default() },
+                ..Default::default()
+            },
             smooth: SmoothParams::default(),
             points: 2466,
             seed: 0,

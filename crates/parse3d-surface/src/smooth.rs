@@ -1,0 +1,157 @@
+//! Implicit curvature flow (Desbrun, Meyer, Schröder & Barr 1999, "Implicit Fairing of Irregular Meshes
+//! using Diffusion and Curvature Flow").
+//!
+//! Each iteration solves `(M + τ K) Xⁿ⁺¹ = M Xⁿ`, with `K` the cotangent stiffness matrix (the mean-curvature
+//! normal is `−M⁻¹ K X`) and `M` the lumped (barycentric) vertex areas, both rebuilt from `Xⁿ`: a sparse
+//! symmetric positive definite system, solved by conjugate gradients with a Jacobi preconditioner for the
+//! three coordinates at once. The time step `τ` is `time_step` × the squared mean edge length, so the
+//! default smooths the same at every size. Boundary vertices of an open mesh move like the others.
+
+use parse3d_core::TriMesh;
+use parse3d_core::geometry::vec3::{cross, dist, dot, norm, sub};
+use rayon::prelude::*;
+
+use crate::SurfaceError;
+use crate::sparse::{Csr, pcg};
+
+/// Parameters of [`smooth_mesh`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SmoothParams {
+    /// Implicit steps (default 5, the seed's).
+    pub iterations: usize,
+    /// The step `τ` in units of the squared mean edge length (> 0; default 0.3: five steps damp bumps of a
+    /// few edges' wavelength, as a contoured surface has, and barely move longer ones).
+    pub time_step: f64,
+    /// Relative residual at which each solve stops (> 0; default 1e-6).
+    pub tolerance: f64,
+    /// Conjugate-gradient iterations per solve at most (default 500).
+    pub max_cg_iterations: usize,
+    /// Rescale a closed mesh about its centroid after each step to keep its enclosed volume, as Desbrun et
+    /// al. do (curvature flow alone shrinks it; default true).
+    pub preserve_volume: bool,
+}
+
+impl Default for SmoothParams {
+    fn default() -> Self {
+        Self { iterations: 5, time_step: 0.3, tolerance: 1e-6, max_cg_iterations: 500, preserve_volume: true }
+    }
+}
+
+/// The mesh after `iterations` implicit curvature-flow steps (see the module docs); triangles are unchanged.
+///
+/// # Errors
+/// [`SurfaceError::Core`] with `InvalidParameter` for a non-positive `time_step` or `tolerance`, the errors
+/// of [`TriMesh::validate`], and [`SurfaceError::NotConverged`] when a solve misses its tolerance by more
+/// than a factor of 100 within `max_cg_iterations`.
+pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, SurfaceError> {
+    crate::error::check_positive("smoothing time_step", params.time_step)?;
+    crate::error::check_positive("smoothing tolerance", params.tolerance)?;
+    mesh.validate()?;
+    let mut out =
+        TriMesh { positions: mesh.positions.clone(), triangles: mesh.triangles.clone(), normals: None, uvs: None };
+    if mesh.triangles.is_empty() {
+        return Ok(out);
+    }
+    let mut x: Vec<[f64; 3]> = mesh.positions.iter().map(|p| p.map(f64::from)).collect();
+    let edge = mean_edge_length(&x, &mesh.triangles);
+    let tau = params.time_step * edge * edge;
+    let volume = (params.preserve_volume && crate::clean::is_closed(mesh)).then(|| signed_volume(&x, &mesh.triangles));
+    for _ in 0..params.iterations {
+        // `(M + τK) Xⁿ⁺¹ = M Xⁿ` as `(M + τK) Δ = −τK Xⁿ`: the right side does not change when the mesh moves
+        // (K annihilates translations), so neither does the solve's accuracy.
+        let (a, stiffness) = cotangent_system(&x, &mesh.triangles, tau);
+        let mut b = vec![[0.0; 3]; x.len()];
+        stiffness.mul(&x, &mut b);
+        b.par_iter_mut().for_each(|v| *v = v.map(|c| -c));
+        let mut delta = vec![[0.0; 3]; x.len()];
+        let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &b, &mut delta, params.tolerance, params.max_cg_iterations);
+        if s.residual > 100.0 * params.tolerance {
+            return Err(SurfaceError::NotConverged {
+                what: "curvature-flow step".into(),
+                iterations: s.iterations,
+                residual: s.residual,
+            });
+        }
+        x.par_iter_mut().zip(&delta).for_each(|(p, d)| *p = [p[0] + d[0], p[1] + d[1], p[2] + d[2]]);
+        if let Some(v0) = volume {
+            rescale_to_volume(&mut x, &mesh.triangles, v0);
+        }
+    }
+    out.positions = x.iter().map(|p| p.map(|v| v as f32)).collect();
+    Ok(out)
+}
+
+/// The signed volume enclosed by the triangles (positive for outward winding), about the first vertex.
+fn signed_volume(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
+    let o = x[tris[0][0] as usize];
+    tris.par_iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| sub(x[i as usize], o));
+            dot(a, cross(b, c)) / 6.0
+        })
+        .sum()
+}
+
+/// Scales `x` about its vertex centroid so the enclosed volume becomes `v0` (unchanged when either volume is
+/// not positive).
+fn rescale_to_volume(x: &mut [[f64; 3]], tris: &[[u32; 3]], v0: f64) {
+    let v = signed_volume(x, tris);
+    if !(v > 0.0 && v0 > 0.0) {
+        return;
+    }
+    let s = (v0 / v).cbrt();
+    let n = x.len() as f64;
+    let c = x.iter().fold([0.0; 3], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n, a[2] + p[2] / n]);
+    x.par_iter_mut().for_each(|p| *p = [0, 1, 2].map(|d| c[d] + s * (p[d] - c[d])));
+}
+
+fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
+    let sum: f64 =
+        tris.par_iter().map(|t| (0..3).map(|e| dist(x[t[e] as usize], x[t[(e + 1) % 3] as usize])).sum::<f64>()).sum();
+    sum / (3 * tris.len()) as f64
+}
+
+/// Edge weights above this are clamped: slivers' cotangents would otherwise dominate the system.
+const MAX_WEIGHT: f64 = 10.0;
+
+/// `M + τ K` and `τ K` at positions `x`. Each edge's weight `½(cot α + cot β)` is clamped to
+/// `[0, MAX_WEIGHT]`, which keeps `K` positive semi-definite and well conditioned on contoured meshes. Unused
+/// vertices get a unit mass (they stay put).
+fn cotangent_system(x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) -> (Csr, Csr) {
+    let mut mass = vec![0.0f64; x.len()];
+    let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(tris.len() * 3);
+    for t in tris {
+        let p = t.map(|i| x[i as usize]);
+        let area = 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+        for &i in t {
+            mass[i as usize] += area / 3.0;
+        }
+        for k in 0..3 {
+            let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+            let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
+            let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
+            edges.push((i.min(j), i.max(j), 0.5 * dot(u, v) / c));
+        }
+    }
+    edges.par_sort_unstable_by_key(|e| (e.0, e.1));
+    let mut triplets: Vec<(u32, u32, f64)> = Vec::with_capacity(edges.len() * 4 + x.len());
+    let mut k = 0;
+    while k < edges.len() {
+        let (i, j) = (edges[k].0, edges[k].1);
+        let mut w = 0.0;
+        while k < edges.len() && (edges[k].0, edges[k].1) == (i, j) {
+            w += edges[k].2;
+            k += 1;
+        }
+        let w = tau * w.clamp(0.0, MAX_WEIGHT);
+        triplets.extend([(i, j, -w), (j, i, -w), (i, i, w), (j, j, w)]);
+    }
+    let stiffness = Csr::from_triplets(x.len(), triplets.clone());
+    for (i, m) in mass.iter().enumerate() {
+        triplets.push((i as u32, i as u32, if *m > 0.0 { *m } else { 1.0 }));
+    }
+    (Csr::from_triplets(x.len(), triplets), stiffness)
+}
+
+#[cfg(test)]
+mod tests;

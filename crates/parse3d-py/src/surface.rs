@@ -67,7 +67,7 @@ fn smooth_mesh<'py>(
     iterations: usize,
     time_step: f64,
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let mesh = mesh_of(vertices, faces)?;
+    let mesh = mesh_of(vertices, Some(faces))?;
     let params = SmoothParams { iterations, time_step, ..Default::default() };
     let out = py.detach(|| parse3d_surface::smooth_mesh(&mesh, &params)).map_err(surface_err)?;
     rows3(py, &out.positions)

@@ -51,8 +51,13 @@ fn label(stem: &str) -> Option<Vec<[f64; 2]>> {
 
 fn cases() -> Option<Vec<Case>> {
     let dir: PathBuf = repo_root().join("tests/data/layout_network_outputs");
-    let mut stems: Vec<String> =
-        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    // One folder per case (the README beside them is not one).
+    let mut stems: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_dir())
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
     stems.sort();
     assert!(stems.len() >= 20, "expected the 21 committed cases in {}", dir.display());
     let mut out = Vec::new();

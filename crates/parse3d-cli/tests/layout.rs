@@ -4,6 +4,9 @@
 // Helpers outside #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod runtime;
+
+use runtime::have_runtime;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -16,18 +19,6 @@ fn bin() -> Command {
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../parse3d-infer/tests/fixtures").join(name)
-}
-
-/// True when ONNX Runtime can be found; otherwise prints a skip (fails under CI=true).
-fn have_runtime() -> bool {
-    match parse3d_infer::runtime::find_library() {
-        Ok(_) => true,
-        Err(e) => {
-            assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {e}");
-            eprintln!("skipping: {e}");
-            false
-        }
-    }
 }
 
 fn stderr(o: &Output) -> String {

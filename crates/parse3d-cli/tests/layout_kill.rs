@@ -7,6 +7,9 @@
 // Helpers outside #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod runtime;
+
+use runtime::have_runtime;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -16,18 +19,6 @@ use parse3d_core::image::save_png;
 use parse3d_pano::synth::{SynthOptions, generate};
 
 const IMAGES: u64 = 30;
-
-/// True when ONNX Runtime can be found; otherwise prints a skip (fails under CI=true).
-fn have_runtime() -> bool {
-    match parse3d_infer::runtime::find_library() {
-        Ok(_) => true,
-        Err(e) => {
-            assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {e}");
-            eprintln!("skipping: {e}");
-            false
-        }
-    }
-}
 
 /// Writes the 30 synthetic panoramas (small, so that the batch spends its time in the pipeline's stages).
 fn write_inputs(dir: &Path) {

@@ -14,6 +14,7 @@ def room(
     supersample: bool = True,
     noise: float = 0.012,
     distance: bool = False,
+    realistic: bool = False,
 ) -> dict[str, Any]:
     """Generates synthetic room ``seed`` (the same seed and options give the same arrays).
 
@@ -23,6 +24,11 @@ def room(
     ``r_aligned = R @ r_input``), ``floor_xy_m`` (N x 2 float64, metres, camera at the origin),
     ``occluded`` (N bools), ``camera_height_m``, ``ceiling_z_m``, ``room_yaw_deg``, ``tilt_deg``
     (floats) and, when ``distance`` is true, ``distance_m`` (H x W float32 ray lengths in metres).
+
+    ``realistic`` turns on the realistic look for training data: procedural furniture of eight
+    classes (against walls and standing free), up to two open doorways showing the space behind
+    them, plaster and wallpaper, and random exposure, white balance and vignetting. The layout
+    ground truth of a seed is the same with and without it.
 
     Raises ValueError when an option is out of range (odd or tiny width, odd or out-of-range
     wall counts, tilt outside [0, 45] degrees, more than 8 furniture boxes, noise outside [0, 0.2]).

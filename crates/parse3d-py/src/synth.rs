@@ -25,11 +25,12 @@ pub(crate) fn array2<'py>(py: Python<'py>, rows: usize, cols: usize, values: Vec
 /// (3 x 3, `r_aligned = R @ r_input`), `floor_xy_m` (N x 2), `occluded`
 /// (N bools), `camera_height_m`, `ceiling_z_m`, `room_yaw_deg`, `tilt_deg`,
 /// and, when `distance` is true, `distance_m` (H x W float32 ray lengths).
+/// `realistic` turns on the realistic look (`SynthOptions::realistic`).
 /// Raises ValueError for options out of range.
 #[pyfunction]
 #[pyo3(signature = (
     seed, width = 1024, min_walls = 4, max_walls = 12, min_tilt_deg = 0.0, max_tilt_deg = 0.0,
-    random_yaw = true, furniture = 3, supersample = true, noise = 0.012, distance = false
+    random_yaw = true, furniture = 3, supersample = true, noise = 0.012, distance = false, realistic = false
 ))]
 fn room<'py>(
     py: Python<'py>,
@@ -44,6 +45,7 @@ fn room<'py>(
     supersample: bool,
     noise: f32,
     distance: bool,
+    realistic: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = SynthOptions {
         width,
@@ -55,6 +57,7 @@ fn room<'py>(
         furniture,
         supersample,
         noise,
+        realistic,
         ..SynthOptions::default()
     };
     let (room, dist) = py

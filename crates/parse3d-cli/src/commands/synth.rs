@@ -42,6 +42,10 @@ pub struct Args {
     /// Amplitude of the per-pixel noise in [0, 0.2].
     #[arg(long, default_value_t = 0.012)]
     pub noise: f32,
+    /// The realistic look: procedural furniture of eight classes (against walls and standing free), open
+    /// doorways showing the next room, plaster and wallpaper, random exposure, white balance and vignetting.
+    #[arg(long)]
+    pub realistic: bool,
     /// The panorama to write (PNG).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -78,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         furniture: args.furniture,
         supersample: !args.no_supersample,
         noise: args.noise,
+        realistic: args.realistic,
         ..SynthOptions::default()
     };
     let room = generate(args.seed, &opts).with_context(|| format!("synth-room seed {}", args.seed))?;

@@ -173,6 +173,27 @@ impl Cuboid {
         !(faces || edges())
     }
 
+    /// Where the ray `origin + t·dir` (`dir` of any length > 0) enters the
+    /// cuboid, for `0 < t < t_max`: `(t, outward normal of the entered face)`.
+    /// `None` when it misses, when the entry is at or beyond `t_max`, or when
+    /// `origin` is inside (a ray from inside enters no face).
+    ///
+    /// ```
+    /// use parse3d_core::geometry::Cuboid;
+    /// let c = Cuboid::axis_aligned([1.0, -0.5, -0.5], [2.0, 0.5, 0.5]).unwrap();
+    /// let (t, n) = c.ray_entry([0.0; 3], [1.0, 0.0, 0.0], f64::INFINITY).unwrap();
+    /// assert!((t - 1.0).abs() < 1e-12 && n == [-1.0, 0.0, 0.0]);
+    /// assert!(c.ray_entry([0.0; 3], [1.0, 0.0, 0.0], 0.5).is_none());
+    /// ```
+    #[inline]
+    pub fn ray_entry(&self, origin: Vec3, dir: Vec3, t_max: f64) -> Option<(f64, Vec3)> {
+        let h = self.half_extents();
+        let o = self.to_local(origin);
+        let d = [vec3::dot(dir, self.axis(0)), vec3::dot(dir, self.axis(1)), vec3::dot(dir, self.axis(2))];
+        let (t, k, sign) = ray_box_entry(o, d, vec3::scale(h, -1.0), h, t_max)?;
+        Some((t, vec3::scale(self.axis(k), sign)))
+    }
+
     /// A closed triangle mesh of the cuboid (8 vertices, 12 outward-wound
     /// triangles), in the frame the cuboid lives in.
     pub fn to_mesh(&self) -> TriMesh {
@@ -185,6 +206,48 @@ impl Cuboid {
         }
         m
     }
+}
+
+/// Where the ray `origin + t·dir` enters the axis-aligned box `[lo, hi]`,
+/// for `0 < t < t_max` (slab method): `(t, axis of the entered face, sign of
+/// its outward normal along that axis)`. `None` when the ray misses, enters
+/// at or beyond `t_max`, or starts inside the box.
+///
+/// ```
+/// use parse3d_core::geometry::cuboid::ray_box_entry;
+/// let hit = ray_box_entry([0.0; 3], [0.0, 0.0, -2.0], [-1.0, -1.0, -3.0], [1.0, 1.0, -1.0], 10.0);
+/// assert_eq!(hit, Some((0.5, 2, 1.0)));
+/// ```
+#[inline]
+pub fn ray_box_entry(origin: Vec3, dir: Vec3, lo: Vec3, hi: Vec3, t_max: f64) -> Option<(f64, usize, f64)> {
+    let mut t_in = 0.0f64;
+    let mut t_out = t_max;
+    let mut axis = 3;
+    let mut sign = 0.0;
+    for k in 0..3 {
+        if dir[k].abs() < 1e-15 {
+            if origin[k] < lo[k] || origin[k] > hi[k] {
+                return None;
+            }
+            continue;
+        }
+        let inv = 1.0 / dir[k];
+        let (t0, t1, s) = if inv > 0.0 {
+            ((lo[k] - origin[k]) * inv, (hi[k] - origin[k]) * inv, -1.0)
+        } else {
+            ((hi[k] - origin[k]) * inv, (lo[k] - origin[k]) * inv, 1.0)
+        };
+        if t0 > t_in {
+            t_in = t0;
+            axis = k;
+            sign = s;
+        }
+        t_out = t_out.min(t1);
+        if t_in > t_out {
+            return None;
+        }
+    }
+    (axis < 3 && t_in < t_max).then_some((t_in, axis, sign))
 }
 
 #[cfg(test)]
@@ -236,6 +299,14 @@ mod tests {
                 prop_assert!((0..3).all(|k| p[k] >= lo[k] - 1e-9 && p[k] <= hi[k] + 1e-9));
             }
             prop_assert!(b.intersects(&b, 0.0));
+            // A ray from outside toward the centre enters on the surface, with a normal facing the ray.
+            let origin = vec3::add(b.centre, vec3::scale([m[(0, 0)] + 0.3, m[(1, 0)], m[(2, 0)] - 0.2], 10.0));
+            let dir = vec3::sub(b.centre, origin);
+            let (t, n) = b.ray_entry(origin, dir, f64::INFINITY).unwrap();
+            let p = vec3::add(origin, vec3::scale(dir, t));
+            prop_assert!(b.contains(p, 1e-7) && !b.contains(p, -1e-7));
+            prop_assert!(vec3::dot(n, dir) < 0.0);
+            prop_assert!(b.ray_entry(b.centre, dir, f64::INFINITY).is_none(), "from inside");
             let far = b.translated([0.0, 0.0, vec3::norm(s) + 0.01]);
             prop_assert!(!b.intersects(&far, 0.0));
         }

@@ -34,7 +34,13 @@ pub(crate) fn place<R: Rng>(
             FurnitureKind::Bed => {
                 (rng.random_range(1.0..1.8), rng.random_range(1.9..2.1), rng.random_range(0.45..0.6), 0.0)
             }
-            FurnitureKind::Cabinet => {
+            // Solid boxes are drawn only in the five kinds above and below; the others are procedural
+            // furniture (`super::pieces`) and get a cabinet's proportions here.
+            FurnitureKind::Cabinet
+            | FurnitureKind::Desk
+            | FurnitureKind::Shelf
+            | FurnitureKind::Nightstand
+            | FurnitureKind::Chair => {
                 (rng.random_range(0.6..1.4), rng.random_range(0.4..0.55), rng.random_range(0.7..1.1), 0.01)
             }
             FurnitureKind::Wardrobe => {
@@ -76,7 +82,7 @@ pub(crate) fn place<R: Rng>(
 }
 
 /// Whether the footprint of `b` lies inside `poly` (touching walls allowed).
-fn fits(b: &SynthBox, poly: &[[f64; 2]]) -> bool {
+pub(super) fn fits(b: &SynthBox, poly: &[[f64; 2]]) -> bool {
     const EPS: f64 = 1e-9;
     let centre = [0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1])];
     if !contains(poly, centre) {
@@ -93,13 +99,13 @@ fn fits(b: &SynthBox, poly: &[[f64; 2]]) -> bool {
     })
 }
 
-fn clear_of_camera(b: &SynthBox, clearance_m: f64) -> bool {
+pub(super) fn clear_of_camera(b: &SynthBox, clearance_m: f64) -> bool {
     let dx = b.min[0].max(-b.max[0]).max(0.0);
     let dy = b.min[1].max(-b.max[1]).max(0.0);
     dx.hypot(dy) >= clearance_m
 }
 
-fn apart(a: &SynthBox, b: &SynthBox, margin_m: f64) -> bool {
+pub(super) fn apart(a: &SynthBox, b: &SynthBox, margin_m: f64) -> bool {
     a.max[0] + margin_m < b.min[0]
         || b.max[0] + margin_m < a.min[0]
         || a.max[1] + margin_m < b.min[1]

@@ -25,9 +25,11 @@
 //! assert!(room.label_cor_text().lines().count() == 12);
 //! ```
 
+mod doorway;
 mod files;
 mod furniture;
 mod look;
+mod pieces;
 pub mod plan;
 mod render;
 pub mod scene;
@@ -71,6 +73,14 @@ pub struct SynthOptions {
     pub noise: f32,
     /// Shortest wall and narrowest passage, metres (0.3 to 1.5).
     pub min_wall_m: f64,
+    /// The realistic look, for training data that resembles real rooms:
+    /// procedural furniture of eight classes made of parts (the
+    /// `parse3d-furniture` models, against walls and standing free, with
+    /// chairs around tables) instead of solid boxes, up to two open doorways
+    /// showing the space behind them, plaster and wallpaper finishes, and a
+    /// camera with random exposure, white balance and vignetting. The layout
+    /// ground truth is drawn first and does not depend on it.
+    pub realistic: bool,
 }
 
 impl Default for SynthOptions {
@@ -86,6 +96,7 @@ impl Default for SynthOptions {
             supersample: true,
             noise: 0.012,
             min_wall_m: 0.6,
+            realistic: false,
         }
     }
 }
@@ -213,7 +224,7 @@ impl SynthRoom {
             Surface::Wall(i) => Surface::Wall((self.start + 2 * n - i - 1) % n),
             other => other,
         };
-        Some(Hit { distance_m: hit.distance_m, point: p.into(), normal: nrm.into(), surface })
+        Some(Hit { distance_m: hit.distance_m, point: p.into(), normal: nrm.into(), surface, part: hit.part })
     }
 
     /// The distance from the camera to the first surface for every pixel of the
@@ -282,8 +293,16 @@ pub fn generate(seed: u64, opts: &SynthOptions) -> Result<SynthRoom, PanoError> 
     let aligned_from_level = Rotation3::from_axis_angle(&Vector3::z_axis(), -room_yaw_rad);
     let aligned_from_input = aligned_from_level * level_from_input;
     let mut scene = scene::Scene::new(poly, Vec::new(), camera_height_m, ceiling_z_m);
-    scene.boxes = furniture::place(&mut rng, &scene.poly, &scene.walls, opts.furniture, scene.floor_z, scene.ceil_z);
-    let look = look::Look::random(&mut rng, &scene);
+    if opts.realistic {
+        (scene.boxes, scene.pieces) =
+            pieces::place(&mut rng, &scene.poly, &scene.walls, opts.furniture, scene.floor_z, scene.ceil_z);
+        let doorways = [0, 1, 1, 2][rng.random_range(0..4usize)];
+        scene.openings = doorway::place(&mut rng, &scene, doorways);
+    } else {
+        scene.boxes =
+            furniture::place(&mut rng, &scene.poly, &scene.walls, opts.furniture, scene.floor_z, scene.ceil_z);
+    }
+    let look = look::Look::random(&mut rng, &scene, opts.realistic);
     let noise_seed: u32 = rng.random();
     let image = render::render(
         &scene,

@@ -1,5 +1,6 @@
 //! Per-pixel ray casting of a synthetic room into an equirectangular image
-//! (rayon over rows), with optional 2x2 supersampling, gamma and noise.
+//! (rayon over rows), with optional 2x2 supersampling, the camera's gain and
+//! vignetting, gamma and noise.
 
 use nalgebra::Matrix3;
 use parse3d_core::Image;
@@ -30,6 +31,9 @@ pub(crate) fn render(
     let gamma: Vec<f32> = (0..LUT).map(|i| (i as f32 / (LUT - 1) as f32).powf(1.0 / 2.2)).collect();
     let m = room_from_input;
     let inv = 1.0 / (k * k) as f32;
+    let cam = &look.camera;
+    let vignette = cam.vignette > 0.0;
+    let col_lon: Vec<f64> = (0..width).map(|i| parse3d_core::equirect::lon_from_px(i as f64, width)).collect();
     let mut image = Image::<u8>::new(width, height, 3);
     image.data_mut().par_chunks_mut(width * 3).enumerate().for_each(|(j, row)| {
         let rows: [(f64, f64); 2] =
@@ -53,8 +57,13 @@ pub(crate) fn render(
                 }
             }
             let px = &mut row[i * 3..i * 3 + 3];
+            let vig = if vignette {
+                cam.vignetting(col_lon[i], parse3d_core::equirect::lat_from_py(j as f64, height))
+            } else {
+                1.0
+            };
             for c in 0..3 {
-                let lin = (acc[c] * inv).clamp(0.0, 1.0);
+                let lin = (acc[c] * inv * cam.gain[c] * vig).clamp(0.0, 1.0);
                 let g = gamma[(lin * (LUT - 1) as f32 + 0.5) as usize];
                 let n = if noise > 0.0 {
                     let s = noise_seed.wrapping_add(c as u32 * 0x9E37);

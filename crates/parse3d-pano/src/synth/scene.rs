@@ -10,6 +10,9 @@
 //! assert!((hit.distance_m - room.camera_height_m).abs() < 1e-9);
 //! ```
 
+use parse3d_core::geometry::Cuboid;
+use parse3d_core::geometry::cuboid::ray_box_entry;
+use parse3d_furniture::PartKind;
 use serde::Serialize;
 
 /// What a ray hit.
@@ -24,8 +27,12 @@ pub enum Surface {
     /// [`SynthRoom::floor_xy_m`](super::SynthRoom::floor_xy_m) (as returned by
     /// [`SynthRoom::cast`](super::SynthRoom::cast)).
     Wall(usize),
-    /// Face of furniture box `i` ([`SynthRoom::furniture`](super::SynthRoom::furniture)).
+    /// Face of furniture box `i` ([`SynthRoom::furniture`](super::SynthRoom::furniture)), or of one of its
+    /// parts ([`Hit::part`]) when it is procedural furniture.
     Furniture(usize),
+    /// A surface of the room behind open doorway `i`, seen through it: not part of the room's layout, whose
+    /// wall runs across the doorway.
+    Beyond(usize),
 }
 
 /// The kind of a furniture box, which sets its size range and look.
@@ -42,6 +49,14 @@ pub enum FurnitureKind {
     Table,
     /// A sofa against a wall.
     Sofa,
+    /// A chair (procedural furniture only).
+    Chair,
+    /// A desk against a wall (procedural furniture only).
+    Desk,
+    /// A bookshelf against a wall (procedural furniture only).
+    Shelf,
+    /// A nightstand against a wall (procedural furniture only).
+    Nightstand,
 }
 
 /// An axis-aligned furniture box standing on the floor, in the room frame
@@ -93,6 +108,30 @@ pub struct Hit {
     pub normal: [f64; 3],
     /// The surface hit.
     pub surface: Surface,
+    /// For procedural furniture, the index of the part hit in its model.
+    pub part: Option<usize>,
+}
+
+/// A part of a piece of procedural furniture, placed in the room frame.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PlacedPart {
+    pub cuboid: Cuboid,
+    pub kind: PartKind,
+}
+
+/// An open doorway through wall `wall` and the room-frame box of the space
+/// behind it (floor to its own ceiling), which the doorway shows.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Opening {
+    pub wall: usize,
+    /// The opening along the wall, metres from its start corner.
+    pub u0: f64,
+    pub u1: f64,
+    /// The opening's top above the floor, metres.
+    pub top_m: f64,
+    /// The space behind, axis-aligned in the room frame.
+    pub beyond_lo: [f64; 3],
+    pub beyond_hi: [f64; 3],
 }
 
 /// The room geometry in its room frame.
@@ -102,6 +141,11 @@ pub(crate) struct Scene {
     pub poly: Vec<[f64; 2]>,
     pub walls: Vec<Wall>,
     pub boxes: Vec<SynthBox>,
+    /// The parts of each box that is procedural furniture (parallel to
+    /// `boxes`; empty for a solid box).
+    pub pieces: Vec<Vec<PlacedPart>>,
+    /// Open doorways.
+    pub openings: Vec<Opening>,
     /// Floor height `−camera_height_m`.
     pub floor_z: f64,
     /// Ceiling height `ceiling_z_m`.
@@ -144,7 +188,41 @@ impl Scene {
                 }
             })
             .collect();
-        Self { poly, walls, boxes, floor_z: -camera_height_m, ceil_z: ceiling_z_m }
+        Self {
+            poly,
+            walls,
+            boxes,
+            pieces: Vec::new(),
+            openings: Vec::new(),
+            floor_z: -camera_height_m,
+            ceil_z: ceiling_z_m,
+        }
+    }
+
+    /// When the ray `d`, which first meets wall `wall` at distance `t_wall`,
+    /// passes through one of its open doorways: the doorway's index and where
+    /// the ray leaves the space behind it (distance, normal facing the camera).
+    fn through_opening(&self, wall: usize, d: [f64; 3], t_wall: f64) -> Option<(usize, f64, [f64; 3])> {
+        let w = self.walls.get(wall)?;
+        let u = (t_wall * d[w.axis] - w.start[w.axis]) * w.dir[w.axis];
+        let v = t_wall * d[2] - self.floor_z;
+        let k = self.openings.iter().position(|o| o.wall == wall && u > o.u0 && u < o.u1 && v < o.top_m)?;
+        let o = &self.openings[k];
+        let mut t_out = f64::INFINITY;
+        let mut normal = [0.0; 3];
+        for a in 0..3 {
+            if d[a].abs() < 1e-15 {
+                continue;
+            }
+            let far = if d[a] > 0.0 { o.beyond_hi[a] } else { o.beyond_lo[a] };
+            let t = far / d[a];
+            if t < t_out {
+                t_out = t;
+                normal = [0.0; 3];
+                normal[a] = -d[a].signum();
+            }
+        }
+        (t_out.is_finite() && t_out > t_wall).then_some((k, t_out, normal))
     }
 
     /// The first surface along the unit ray `d` from the origin. Rays from a
@@ -181,50 +259,43 @@ impl Scene {
                 }
             }
         }
+        if let Surface::Wall(i) = surface
+            && let Some((k, t, n)) = self.through_opening(i, d, best)
+        {
+            best = t;
+            surface = Surface::Beyond(k);
+            normal = n;
+        }
+        let mut part = None;
         for (i, b) in self.boxes.iter().enumerate() {
-            if let Some((t, axis, sign)) = slab(b, d, best) {
-                best = t;
-                surface = Surface::Furniture(i);
-                normal = [0.0; 3];
-                normal[axis] = sign;
+            let Some((t, axis, sign)) = ray_box_entry([0.0; 3], d, b.min, b.max, best) else {
+                continue;
+            };
+            match self.pieces.get(i).filter(|p| !p.is_empty()) {
+                None => {
+                    best = t;
+                    surface = Surface::Furniture(i);
+                    normal = [0.0; 3];
+                    normal[axis] = sign;
+                    part = None;
+                }
+                Some(parts) => {
+                    for (k, p) in parts.iter().enumerate() {
+                        if let Some((t, n)) = p.cuboid.ray_entry([0.0; 3], d, best) {
+                            best = t;
+                            surface = Surface::Furniture(i);
+                            normal = n;
+                            part = Some(k);
+                        }
+                    }
+                }
             }
         }
         if !best.is_finite() {
             return None;
         }
-        Some(Hit { distance_m: best, point: [best * d[0], best * d[1], best * d[2]], normal, surface })
+        Some(Hit { distance_m: best, point: [best * d[0], best * d[1], best * d[2]], normal, surface, part })
     }
-}
-
-/// Entry distance of ray `d` from the origin into box `b` when nearer than
-/// `best`, with the axis and sign of the entered face's normal.
-#[inline]
-fn slab(b: &SynthBox, d: [f64; 3], best: f64) -> Option<(f64, usize, f64)> {
-    let mut t_in = 0.0f64;
-    let mut t_out = best;
-    let mut axis = 3;
-    let mut sign = 0.0;
-    for k in 0..3 {
-        if d[k].abs() < 1e-15 {
-            if 0.0 < b.min[k] || 0.0 > b.max[k] {
-                return None;
-            }
-            continue;
-        }
-        let inv = 1.0 / d[k];
-        let (t0, t1, s) =
-            if inv > 0.0 { (b.min[k] * inv, b.max[k] * inv, -1.0) } else { (b.max[k] * inv, b.min[k] * inv, 1.0) };
-        if t0 > t_in {
-            t_in = t0;
-            axis = k;
-            sign = s;
-        }
-        t_out = t_out.min(t1);
-        if t_in > t_out {
-            return None;
-        }
-    }
-    (axis < 3 && t_in < best).then_some((t_in, axis, sign))
 }
 
 #[cfg(test)]

@@ -282,3 +282,32 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn realistic_look_keeps_the_ground_truth_and_is_deterministic() {
+    let mut beyond = 0;
+    let mut parts = 0;
+    for seed in 0..8 {
+        let base = SynthOptions { width: 128, furniture: 6, supersample: false, ..Default::default() };
+        let real = SynthOptions { realistic: true, ..base.clone() };
+        let (a, b, c) =
+            (generate(seed, &base).unwrap(), generate(seed, &real).unwrap(), generate(seed, &real).unwrap());
+        assert_eq!(a.corners_px, b.corners_px, "seed {seed}: the layout does not depend on the look");
+        assert_eq!(
+            (a.camera_height_m, a.ceiling_z_m, a.room_yaw_rad),
+            (b.camera_height_m, b.ceiling_z_m, b.room_yaw_rad)
+        );
+        assert_eq!(b.image.data(), c.image.data(), "seed {seed}: deterministic");
+        assert_ne!(a.image.data(), b.image.data());
+        for j in 0..32 {
+            for i in 0..64 {
+                let r = parse3d_core::equirect::ray_from_px(2.0 * i as f64, 2.0 * j as f64, 128, 64);
+                let hit = b.cast(r).unwrap();
+                beyond += usize::from(matches!(hit.surface, Surface::Beyond(_)));
+                parts += usize::from(hit.part.is_some());
+            }
+        }
+    }
+    assert!(beyond > 0, "open doorways show the space behind them");
+    assert!(parts > 0, "procedural furniture is hit part by part");
+}

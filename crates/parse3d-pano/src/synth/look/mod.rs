@@ -13,6 +13,10 @@ use parse3d_core::geometry::vec3;
 use rand::Rng;
 
 mod random;
+mod realistic;
+
+pub(crate) use realistic::CameraLook;
+use realistic::{BeyondLook, Finish};
 
 use super::scene::{FurnitureKind, Hit, Scene, Surface, SynthBox, Wall};
 
@@ -32,9 +36,27 @@ pub(crate) struct Feature {
 
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum FeatureKind {
-    Door { leaf: Rgb, frame: Rgb, panels: u8, handle_at_start: bool },
-    Window { frame: Rgb, cols: u8, rows: u8 },
-    Picture { frame: Rgb, frame_m: f64, art: [Rgb; 3], style: u8 },
+    Door {
+        leaf: Rgb,
+        frame: Rgb,
+        panels: u8,
+        handle_at_start: bool,
+    },
+    Window {
+        frame: Rgb,
+        cols: u8,
+        rows: u8,
+    },
+    Picture {
+        frame: Rgb,
+        frame_m: f64,
+        art: [Rgb; 3],
+        style: u8,
+    },
+    /// The casing around an open doorway (the opening itself is geometry: rays pass through it).
+    Doorway {
+        frame: Rgb,
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -46,6 +68,7 @@ pub(crate) struct WallLook {
     /// Chair rail height and colour, with moulded panels below it.
     pub rail: Option<(f64, Rgb)>,
     pub features: Vec<Feature>,
+    pub finish: Finish,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -84,6 +107,10 @@ pub(crate) struct Look {
     /// Strength of the ceiling lights on the surfaces.
     pub light_power: f32,
     pub ambient: f32,
+    /// The spaces seen through the open doorways (parallel to the scene's openings).
+    pub beyond: Vec<BeyondLook>,
+    /// The camera's exposure, white balance and vignetting.
+    pub camera: CameraLook,
 }
 
 const WALL_PAINTS: [Rgb; 8] = [
@@ -185,9 +212,9 @@ impl Look {
         let (albedo, ao, ambient_k) = match hit.surface {
             Surface::Floor => {
                 let d_wall = wall_distance(&scene.walls, p);
-                let d_box = scene.boxes.iter().map(|b| footprint_distance(b, p)).fold(f64::INFINITY, f64::min);
+                let d_box = realistic::floor_contact_distance(scene, p);
                 let ao = (1.0 - 0.3 * (-d_wall / 0.25).exp()) * (1.0 - 0.45 * (-d_box / 0.12).exp());
-                (self.floor_albedo(p), ao as f32, 0.85)
+                (floor_colour(&self.floor, self.seed, p), ao as f32, 0.85)
             }
             Surface::Ceiling => {
                 if let Some(e) = self.light_emission(p) {
@@ -222,8 +249,15 @@ impl Look {
                     return [0.0; 3];
                 };
                 let dz = p[2] - b.min[2];
-                (box_albedo(b, look, hit, self.seed), (1.0 - 0.35 * (-dz / 0.08).exp()) as f32, 0.9)
+                let albedo = match (hit.part, scene.pieces.get(i)) {
+                    (Some(k), Some(parts)) if k < parts.len() => {
+                        realistic::part_albedo(b.kind, look, &parts[k], hit, self.seed, i, k)
+                    }
+                    _ => box_albedo(b, look, hit, self.seed),
+                };
+                (albedo, (1.0 - 0.35 * (-dz / 0.08).exp()) as f32, 0.9)
             }
+            Surface::Beyond(k) => return self.shade_beyond(scene, k, hit),
         };
         let e = self.irradiance(hit, scene.ceil_z) * ao;
         let k = e + self.ambient * ambient_k * ao;
@@ -264,37 +298,6 @@ impl Look {
         None
     }
 
-    fn floor_albedo(&self, p: [f64; 3]) -> Rgb {
-        let s = self.seed;
-        match self.floor {
-            FloorStyle::Planks { base, width_m, length_m, along_x } => {
-                let (a, b) = if along_x { (p[0], p[1]) } else { (p[1], p[0]) };
-                let row = (b / width_m).floor();
-                let shift = rand01(s, row as i64, 17) as f64 * length_m;
-                let col = ((a + shift) / length_m).floor();
-                let fa = (a + shift) - col * length_m;
-                let fb = b - row * width_m;
-                if fa < 0.004 || fb < 0.004 {
-                    return scale(base, 0.45);
-                }
-                let k = 0.78 + 0.4 * rand01(s, row as i64, col as i64);
-                let grain = vnoise(s ^ 0x55, a * 3.0, b * 60.0);
-                scale(base, k * (0.9 + 0.2 * grain))
-            }
-            FloorStyle::Tiles { base, grout, size_m } => {
-                let (ix, iy) = ((p[0] / size_m).floor(), (p[1] / size_m).floor());
-                let fx = p[0] - ix * size_m;
-                let fy = p[1] - iy * size_m;
-                if fx < 0.005 || fy < 0.005 {
-                    return grout;
-                }
-                let k = 0.92 + 0.12 * rand01(s, ix as i64, iy as i64);
-                scale(base, k * (0.94 + 0.1 * vnoise(s ^ 0x77, p[0] * 6.0, p[1] * 6.0)))
-            }
-            FloorStyle::Carpet { base } => scale(base, 0.88 + 0.2 * vnoise(s ^ 0x99, p[0] * 25.0, p[1] * 25.0)),
-        }
-    }
-
     /// The wall albedo at `(u, v)`, or `Err(radiance)` for self-lit window glass.
     fn wall_albedo(&self, look: &WallLook, len: f64, height: f64, u: f64, v: f64) -> Result<Rgb, Rgb> {
         for f in &look.features {
@@ -309,6 +312,10 @@ impl Look {
             return Ok(if height - v > look.crown_m - 0.008 { scale(TRIM_WHITE, 0.75) } else { lin(TRIM_WHITE) });
         }
         let stain = 0.96 + 0.08 * vnoise(self.seed ^ 0x33, u * 1.5, v * 1.5);
+        let paint = match look.finish {
+            Finish::Paint => look.paint,
+            finish => finish.colour(look.paint, self.seed, u, v),
+        };
         if let Some((rail_m, rail)) = look.rail {
             if (v - rail_m).abs() < 0.025 {
                 return Ok(if (v - rail_m).abs() > 0.018 { scale(rail, 0.7) } else { rail });
@@ -325,11 +332,42 @@ impl Look {
                 let inside_u = fu > 0.09 && fu < pw - 0.09;
                 let inside_v = v > bottom - 0.01 && v < top + 0.01;
                 if (on_u && inside_v) || (on_v && inside_u) {
-                    return Ok(scale(look.paint, 0.82 * stain));
+                    return Ok(scale(paint, 0.82 * stain));
                 }
             }
         }
-        Ok(scale(look.paint, stain))
+        Ok(scale(paint, stain))
+    }
+}
+
+/// The albedo of a floor of `style` at room point `p` (the texture seeded by `s`).
+fn floor_colour(style: &FloorStyle, s: u32, p: [f64; 3]) -> Rgb {
+    match *style {
+        FloorStyle::Planks { base, width_m, length_m, along_x } => {
+            let (a, b) = if along_x { (p[0], p[1]) } else { (p[1], p[0]) };
+            let row = (b / width_m).floor();
+            let shift = rand01(s, row as i64, 17) as f64 * length_m;
+            let col = ((a + shift) / length_m).floor();
+            let fa = (a + shift) - col * length_m;
+            let fb = b - row * width_m;
+            if fa < 0.004 || fb < 0.004 {
+                return scale(base, 0.45);
+            }
+            let k = 0.78 + 0.4 * rand01(s, row as i64, col as i64);
+            let grain = vnoise(s ^ 0x55, a * 3.0, b * 60.0);
+            scale(base, k * (0.9 + 0.2 * grain))
+        }
+        FloorStyle::Tiles { base, grout, size_m } => {
+            let (ix, iy) = ((p[0] / size_m).floor(), (p[1] / size_m).floor());
+            let fx = p[0] - ix * size_m;
+            let fy = p[1] - iy * size_m;
+            if fx < 0.005 || fy < 0.005 {
+                return grout;
+            }
+            let k = 0.92 + 0.12 * rand01(s, ix as i64, iy as i64);
+            scale(base, k * (0.94 + 0.1 * vnoise(s ^ 0x77, p[0] * 6.0, p[1] * 6.0)))
+        }
+        FloorStyle::Carpet { base } => scale(base, 0.88 + 0.2 * vnoise(s ^ 0x99, p[0] * 25.0, p[1] * 25.0)),
     }
 }
 
@@ -338,12 +376,19 @@ impl Look {
 fn feature_colour(f: &Feature, u: f64, v: f64, seed: u32) -> Option<Result<Rgb, Rgb>> {
     let pad = match f.kind {
         FeatureKind::Window { .. } => 0.05,
+        FeatureKind::Doorway { .. } => DOORWAY_CASING_M,
         _ => 0.0,
     };
-    if u < f.u0 - pad || u > f.u1 + pad || v < f.v0 - pad || v > f.v1 {
+    let top_pad = if matches!(f.kind, FeatureKind::Doorway { .. }) { DOORWAY_CASING_M } else { 0.0 };
+    if u < f.u0 - pad || u > f.u1 + pad || v < f.v0 - pad || v > f.v1 + top_pad {
         return None;
     }
     match f.kind {
+        FeatureKind::Doorway { frame } => {
+            // Only the casing is ever shaded: rays through the opening pass the wall.
+            let edge = (f.u0 - u).max(u - f.u1).max(v - f.v1);
+            Some(Ok(if (0.006..=DOORWAY_CASING_M - 0.008).contains(&edge) { frame } else { scale(frame, 0.7) }))
+        }
         FeatureKind::Door { leaf, frame, panels, handle_at_start } => {
             let fw = 0.06;
             let du = (u - f.u0).min(f.u1 - u);
@@ -446,8 +491,11 @@ fn feature_colour(f: &Feature, u: f64, v: f64, seed: u32) -> Option<Result<Rgb, 
     }
 }
 
+/// Width of the casing around an open doorway, metres.
+const DOORWAY_CASING_M: f64 = 0.07;
+
 /// Spans `(u0, u1, top_height_m)` of `w` that boxes standing against it cover.
-fn blocked_spans(w: &Wall, boxes: &[SynthBox], floor_z: f64) -> Vec<(f64, f64, f64)> {
+pub(crate) fn blocked_spans(w: &Wall, boxes: &[SynthBox], floor_z: f64) -> Vec<(f64, f64, f64)> {
     let a = w.axis; // the wall runs along axis `a`, its constant coordinate is axis `1 - a`.
     let c = 1 - a;
     boxes
@@ -529,7 +577,13 @@ fn box_albedo(b: &SynthBox, look: &BoxLook, hit: &Hit, seed: u32) -> Rgb {
             }
             if (z - 0.45).abs() < 0.01 { scale(look.base, 0.7) } else { look.base }
         }
-        FurnitureKind::Cabinet | FurnitureKind::Wardrobe | FurnitureKind::Table => {
+        FurnitureKind::Cabinet
+        | FurnitureKind::Wardrobe
+        | FurnitureKind::Table
+        | FurnitureKind::Desk
+        | FurnitureKind::Shelf
+        | FurnitureKind::Nightstand
+        | FurnitureKind::Chair => {
             if k == 2 {
                 let grain = vnoise(seed ^ 0x66, p[0] * 2.0, p[1] * 40.0);
                 return scale(look.top, 0.92 + 0.15 * grain);
@@ -544,7 +598,7 @@ fn box_albedo(b: &SynthBox, look: &BoxLook, hit: &Hit, seed: u32) -> Rgb {
             let width = b.max[s_axis] - b.min[s_axis];
             let sc = (p[s_axis] - b.min[s_axis]) - 0.5 * width;
             let rc = (fr - fr.floor() - 0.5) * rh;
-            if b.kind != FurnitureKind::Table && sc.abs() < 0.08 && rc.abs() < 0.012 {
+            if !matches!(b.kind, FurnitureKind::Table | FurnitureKind::Chair) && sc.abs() < 0.08 && rc.abs() < 0.012 {
                 return lin([0.2, 0.2, 0.2]);
             }
             look.base

@@ -6,6 +6,7 @@
 
 use rand::Rng;
 
+use super::realistic::{CameraLook, Finish, random_beyond, random_camera, random_finish};
 use super::{
     ACCENTS, ART, BoxLook, CARPETS, FABRICS, Feature, FeatureKind, FloorStyle, Light, Look, Rgb, TILES, TRIM_WHITE,
     WALL_PAINTS, WOODS, WallLook, blocked_spans, lin, pick, scale,
@@ -14,8 +15,11 @@ use crate::synth::plan;
 use crate::synth::scene::{FurnitureKind, Scene, Wall};
 
 impl Look {
-    /// A random look for `scene` (whose boxes are already placed).
-    pub fn random<R: Rng>(rng: &mut R, scene: &Scene) -> Self {
+    /// A random look for `scene` (whose boxes and openings are already
+    /// placed). The `realistic` look adds wall finishes, the looks of the
+    /// spaces behind open doorways and the camera's response; without it the
+    /// draws are those of the basic look, unchanged.
+    pub fn random<R: Rng>(rng: &mut R, scene: &Scene, realistic: bool) -> Self {
         let height = scene.ceil_z - scene.floor_z;
         let paint = pick(rng, &WALL_PAINTS);
         let accent_wall = if rng.random_bool(0.3) { Some(rng.random_range(0..scene.walls.len())) } else { None };
@@ -27,31 +31,43 @@ impl Look {
         let trims =
             Trims { door_leaf: if rng.random_bool(0.5) { lin(TRIM_WHITE) } else { pick(rng, &WOODS) }, frame: trim };
         let mut doors_left = rng.random_range(1..=2usize);
+        let finish = if realistic { random_finish(rng, paint) } else { Finish::Paint };
         let mut walls = Vec::with_capacity(scene.walls.len());
         for (i, w) in scene.walls.iter().enumerate() {
+            let doorways = scene.openings.iter().filter(|o| o.wall == i).map(|o| Feature {
+                u0: o.u0,
+                u1: o.u1,
+                v0: 0.0,
+                v1: o.top_m,
+                kind: FeatureKind::Doorway { frame: trims.frame },
+            });
+            let mut features: Vec<Feature> = doorways.collect();
+            random_features(rng, w, scene, height, trims, &mut doors_left, &mut features);
+            let accent_here = accent_wall == Some(i);
             walls.push(WallLook {
-                paint: if accent_wall == Some(i) { accent } else { paint },
+                paint: if accent_here { accent } else { paint },
                 skirting_m,
                 skirting: trim,
                 crown_m,
                 rail,
-                features: random_features(rng, w, scene, height, trims, &mut doors_left),
+                features,
+                finish: if accent_here && realistic { random_finish(rng, accent) } else { finish },
             });
         }
         let floor = random_floor(rng);
         let lights = random_lights(rng, scene);
         let boxes = scene.boxes.iter().map(|b| random_box_look(rng, b.kind)).collect();
-        Self {
-            walls,
-            floor,
-            ceiling: pick(rng, &[[0.96, 0.96, 0.95], [0.93, 0.92, 0.90]]),
-            lights,
-            boxes,
-            seed: rng.random(),
-            emission: rng.random_range(1.6..2.4),
-            light_power: rng.random_range(0.35..0.55),
-            ambient: rng.random_range(0.45..0.6),
-        }
+        let ceiling = pick(rng, &[[0.96, 0.96, 0.95], [0.93, 0.92, 0.90]]);
+        let seed = rng.random();
+        let emission = rng.random_range(1.6..2.4);
+        let light_power = rng.random_range(0.35..0.55);
+        let ambient = rng.random_range(0.45..0.6);
+        let (beyond, camera) = if realistic {
+            (scene.openings.iter().map(|_| random_beyond(rng)).collect(), random_camera(rng))
+        } else {
+            (Vec::new(), CameraLook::NEUTRAL)
+        };
+        Self { walls, floor, ceiling, lights, boxes, seed, emission, light_power, ambient, beyond, camera }
     }
 }
 
@@ -109,8 +125,9 @@ fn random_feature<R: Rng>(rng: &mut R, w: &Wall, height: f64, trims: Trims, door
     }
 }
 
-/// The doors, windows and pictures of wall `w`: up to three on a wall longer than 3 m (else at most one), each at
-/// a random place clear of the others and of the furniture in front of the wall; doors count down `doors_left`.
+/// Adds to `features` (the wall's open doorways) the doors, windows and pictures of wall `w`: up to three
+/// features in all on a wall longer than 3 m (else at most one), each at a random place clear of the others and of
+/// the furniture in front of the wall; doors count down `doors_left`.
 fn random_features<R: Rng>(
     rng: &mut R,
     w: &Wall,
@@ -118,9 +135,9 @@ fn random_features<R: Rng>(
     height: f64,
     trims: Trims,
     doors_left: &mut usize,
-) -> Vec<Feature> {
+    features: &mut Vec<Feature>,
+) {
     let blocked = blocked_spans(w, &scene.boxes, scene.floor_z);
-    let mut features: Vec<Feature> = Vec::new();
     let wanted = if w.len > 3.0 { rng.random_range(1..=3) } else { rng.random_range(0..=1) };
     for _ in 0..6 * wanted {
         if features.len() >= wanted {
@@ -142,7 +159,6 @@ fn random_features<R: Rng>(
             features.push(Feature { u0, u1, v0, v1, kind });
         }
     }
-    features
 }
 
 /// A random floor: planks (50 %), tiles (30 %) or carpet.
@@ -191,9 +207,18 @@ fn random_box_look<R: Rng>(rng: &mut R, kind: FurnitureKind) -> BoxLook {
             let c = pick(rng, &FABRICS);
             BoxLook { base: c, top: scale(c, 1.1), trim: scale(c, 0.6), drawers: 0 }
         }
-        FurnitureKind::Cabinet | FurnitureKind::Wardrobe => {
+        FurnitureKind::Cabinet
+        | FurnitureKind::Wardrobe
+        | FurnitureKind::Shelf
+        | FurnitureKind::Nightstand
+        | FurnitureKind::Desk => {
             let c = if rng.random_bool(0.3) { lin(TRIM_WHITE) } else { pick(rng, &WOODS) };
             BoxLook { base: c, top: scale(c, 1.08), trim: scale(c, 0.55), drawers: rng.random_range(2..=4) }
+        }
+        FurnitureKind::Chair => {
+            let c = if rng.random_bool(0.6) { pick(rng, &WOODS) } else { lin([0.15, 0.15, 0.16]) };
+            let seat = if rng.random_bool(0.5) { pick(rng, &FABRICS) } else { scale(c, 1.1) };
+            BoxLook { base: c, top: seat, trim: scale(c, 0.8), drawers: 0 }
         }
         FurnitureKind::Table => {
             let c = pick(rng, &WOODS);

@@ -29,6 +29,11 @@ export ORT_DYLIB_PATH
 mkdir -p "$OUT"
 # Run outside python/ so that the installed wheel (with its native module), not the source tree, is imported.
 cd "$OUT"
-"$VENV/bin/python" -m parse3d_train.train "$OUT" "$@"
+REAL=()
+if [ -d "$ROOT/../shared/data/layout" ]; then
+  # The curve on real panoramas, every epoch, for the model card (never used to choose the checkpoint).
+  REAL=(--real "$ROOT/../shared/data/layout" --parse3d "$ROOT/target/release/parse3d")
+fi
+"$VENV/bin/python" -m parse3d_train.train "$OUT" "${REAL[@]}" "$@"
 "$VENV/bin/python" -m parse3d_train.evaluate --model "$OUT/layout-1d.onnx" --parse3d "$ROOT/target/release/parse3d" \
   --real "$ROOT/../shared/data/layout" --out "$OUT/eval"

@@ -128,17 +128,52 @@ def _area_downsample(img: np.ndarray, factor: int) -> np.ndarray:
     return np.clip(blocks.mean(axis=(1, 3)) + 0.5, 0, 255).astype(np.uint8)
 
 
-def aligned_room(seed: int, max_tilt_deg: float = 10.0, width: int = 1024):
+#: Wall counts of the training rooms and their weights: most real rooms are boxes or L-shapes, a few have many
+#: walls (up to 16). Drawing uniformly over 4-12 walls, as the first bundled model did, taught it to expect corners
+#: everywhere.
+WALL_COUNTS = (4, 6, 8, 10, 12, 14, 16)
+WALL_WEIGHTS = (0.40, 0.25, 0.14, 0.09, 0.06, 0.035, 0.025)
+
+
+def _jpeg(img: np.ndarray, quality: int) -> np.ndarray:
+    """``img`` (uint8 ``H x W x 3``) through a JPEG encode and decode at ``quality``."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(img).save(buf, format="JPEG", quality=int(quality))
+    buf.seek(0)
+    return np.asarray(Image.open(buf).convert("RGB"))
+
+
+def aligned_room(seed: int, max_tilt_deg: float = 10.0, width: int = 1024, realistic: bool = True):
     """One synthetic room, tilted, then aligned by parse3d: ``(aligned image, label_cor corners in it)``.
 
-    Returns ``None`` when parse3d's alignment finds no vanishing directions (such rooms are skipped and counted)."""
+    With ``realistic`` (the default) the room has parse3d's realistic look (procedural furniture, open doorways,
+    wall finishes, camera exposure and vignetting), a wall count drawn from :data:`WALL_COUNTS`, and half of the
+    panoramas go through JPEG (quality 50-95) before alignment, as users' photos do. Returns ``None`` when no floor
+    plan of the drawn wall count was found or parse3d's alignment finds no vanishing directions (such rooms are
+    skipped and counted)."""
     from parse3d import pano, synth
 
     rng = np.random.default_rng(seed)
-    room = synth.room(seed, width=width, min_walls=4, max_walls=12, max_tilt_deg=max_tilt_deg,
-                      furniture=int(rng.integers(0, 7)), noise=float(rng.uniform(0.0, 0.04)))
+    if realistic:
+        walls = int(rng.choice(WALL_COUNTS, p=np.asarray(WALL_WEIGHTS) / sum(WALL_WEIGHTS)))
+        options = dict(min_walls=walls, max_walls=walls, furniture=int(rng.integers(0, 9)), supersample=False,
+                       realistic=True)
+    else:
+        options = dict(min_walls=4, max_walls=12, furniture=int(rng.integers(0, 7)))
     try:
-        aligned, aligned_from_input, _ = pano.align(room["image"])
+        room = synth.room(seed, width=width, max_tilt_deg=max_tilt_deg, noise=float(rng.uniform(0.0, 0.04)),
+                          **options)
+    except ValueError:
+        return None
+    image = room["image"]
+    if realistic and rng.random() < 0.5:
+        image = _jpeg(image, int(rng.integers(50, 96)))
+    try:
+        aligned, aligned_from_input, _ = pano.align(image)
     except ValueError:
         return None
     h = width // 2
@@ -149,8 +184,8 @@ def aligned_room(seed: int, max_tilt_deg: float = 10.0, width: int = 1024):
 
 
 def _cache_item(args):
-    seed, max_tilt_deg, width, factor = args
-    out = aligned_room(seed, max_tilt_deg, width)
+    seed, max_tilt_deg, width, factor, realistic = args
+    out = aligned_room(seed, max_tilt_deg, width, realistic)
     if out is None:
         return None
     aligned, corners = out
@@ -162,12 +197,13 @@ def _cache_item(args):
 
 
 def build_cache(path: str, seeds: Sequence[int], max_tilt_deg: float = 10.0, width: int = 1024,
-                factor: int = CACHE_FACTOR, processes: int = 2) -> int:
+                factor: int = CACHE_FACTOR, processes: int = 2, realistic: bool = True) -> int:
     """Writes ``path`` (``.npz``: ``images`` ``[N, H/f, W/f, 3]`` uint8, ``bon`` ``[N, 2, W]``, ``cor``
-    ``[N, 1, W]``, ``seeds``) for the rooms of ``seeds``; returns how many rooms were skipped."""
+    ``[N, 1, W]``, ``seeds``) for the rooms of ``seeds`` (see :func:`aligned_room`); returns how many rooms were
+    skipped."""
     from multiprocessing import Pool
 
-    jobs = [(int(s), max_tilt_deg, width, factor) for s in seeds]
+    jobs = [(int(s), max_tilt_deg, width, factor, realistic) for s in seeds]
     with Pool(processes) as pool:
         results = pool.map(_cache_item, jobs, chunksize=8)
     kept = [(s, r) for s, r in zip(seeds, results) if r is not None]
@@ -180,8 +216,8 @@ def build_cache(path: str, seeds: Sequence[int], max_tilt_deg: float = 10.0, wid
 
 class CachedRooms:
     """A PyTorch dataset over a cache written by :func:`build_cache`, with HorizonNet's augmentations (random
-    horizontal rotation and flip) plus photometric jitter (exposure, contrast, gamma, white balance, noise) for
-    robustness to real cameras."""
+    horizontal rotation and flip) plus a random mix of photometric changes for robustness to real cameras:
+    exposure, contrast, gamma, white balance, saturation, blur, JPEG artefacts and noise."""
 
     def __init__(self, path: str, indices: Optional[Sequence[int]] = None, augment: bool = True,
                  seed: int = 0) -> None:
@@ -207,12 +243,26 @@ class CachedRooms:
             img, bon, cor = np.roll(img, shift, axis=1), np.roll(bon, shift * factor, 1), np.roll(cor, shift * factor, 1)
             if rng.random() < 0.5:
                 img, bon, cor = img[:, ::-1], bon[:, ::-1], cor[:, ::-1]
-            gain = rng.uniform(0.6, 1.4) * rng.uniform(0.85, 1.15, size=3)
-            mean = img.mean()
-            img = (img - mean) * rng.uniform(0.7, 1.3) + mean
-            img = np.clip(img * gain, 0.0, 1.0) ** rng.uniform(0.7, 1.4)
-            if rng.random() < 0.5:
-                img = img + rng.normal(0.0, rng.uniform(0.0, 0.03), size=img.shape)
-            img = np.clip(img, 0.0, 1.0).astype(np.float32)
+            img = _photometric(img, rng)
         x = torch.from_numpy(np.ascontiguousarray(img.transpose(2, 0, 1)))
         return x, torch.from_numpy(np.ascontiguousarray(bon)), torch.from_numpy(np.ascontiguousarray(cor))
+
+
+def _photometric(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A random mix of camera-like changes of ``img`` (float ``H x W x 3`` in [0, 1]), each applied or not."""
+    if rng.random() < 0.3:
+        # Blur: a 3-tap box along both axes (wrapping in width, as the panorama does).
+        img = (np.roll(img, 1, axis=1) + img + np.roll(img, -1, axis=1)) / 3.0
+        img = np.concatenate([img[:1], (img[:-2] + img[1:-1] + img[2:]) / 3.0, img[-1:]], axis=0)
+    gain = rng.uniform(0.6, 1.4) * rng.uniform(0.85, 1.15, size=3)
+    mean = img.mean()
+    img = (img - mean) * rng.uniform(0.7, 1.3) + mean
+    img = np.clip(img * gain, 0.0, 1.0) ** rng.uniform(0.7, 1.4)
+    if rng.random() < 0.4:
+        grey = img.mean(axis=2, keepdims=True)
+        img = grey + (img - grey) * rng.uniform(0.5, 1.4)
+    if rng.random() < 0.3:
+        img = _jpeg((np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8), int(rng.integers(50, 95))) / 255.0
+    if rng.random() < 0.5:
+        img = img + rng.normal(0.0, rng.uniform(0.0, 0.03), size=img.shape)
+    return np.clip(img, 0.0, 1.0).astype(np.float32)

@@ -3,12 +3,15 @@
 ``python -m parse3d_train.evaluate --model M.onnx [--parse3d PATH] [--synthetic N] [--real LAYOUT_DIR] [--flip-tta]
 --out DIR``
 
-- **Held-out synthetic rooms**: seeds from 1,000,000 on (training uses 0..N), tilted by up to 10°, rendered by
-  ``parse3d.synth.room``; ``parse3d layout`` aligns them itself, and the ground-truth corners are carried into its
-  ``aligned.png`` frame through the rotation in its ``align.json``.
+Both sets run the default command, ``parse3d layout`` with its alignment, and are scored by ``parse3d eval-layout``
+on its output folder, in the frame of the ground truth (the level frame of the input panorama, CONVENTIONS.md):
+
+- **Held-out synthetic rooms**: seeds from 1,000,000 on (training uses 0..N), with the realistic look and the
+  training wall counts, tilted by up to 10°, rendered by ``parse3d.synth.room``; their label_cor corners are in the
+  level frame already.
 - **Real panoramas** with ground truth under ``LAYOUT_DIR`` (the ``layout`` folder of the shared data: PanoContext,
-  MatterportLayout, ZInD). These datasets ship aligned panoramas, so they run with ``--no-align`` and the labels
-  apply as they are (ZInD's converted labels scale x by W − 1; they are rescaled to W).
+  MatterportLayout, ZInD), labels as they are (ZInD's converted labels scale x by W − 1; they are rescaled to W).
+  ``--no-align`` gives the figures without alignment.
 
 Writes ``DIR/summary.json`` (the ``eval-layout --json`` output of each set) and prints the means.
 """
@@ -36,21 +39,14 @@ def _run_layout(parse3d, model, images_dir, out_dir, extra=()):
     subprocess.run(cmd, check=False)
 
 
-def _collect_predictions(layout_out, pred_dir, stems):
-    os.makedirs(pred_dir, exist_ok=True)
-    found = 0
-    for stem in stems:
-        src = os.path.join(layout_out, stem, "layout.json")
-        if os.path.exists(src):
-            shutil.copy(src, os.path.join(pred_dir, stem + ".json"))
-            found += 1
-    return found
-
-
-def _eval(parse3d, pred_dir, gt_dir):
-    out = subprocess.run([parse3d, "eval-layout", pred_dir, gt_dir, "--json"], check=True, capture_output=True,
+def _eval(parse3d, layout_out, gt_dir):
+    out = subprocess.run([parse3d, "eval-layout", layout_out, gt_dir, "--json"], check=True, capture_output=True,
                          text=True)
     return json.loads(out.stdout)
+
+
+def _missing(layout_out, stems):
+    return sum(not os.path.exists(os.path.join(layout_out, stem, "layout.json")) for stem in stems)
 
 
 def synthetic(parse3d, model, out, n, extra=()):
@@ -58,34 +54,30 @@ def synthetic(parse3d, model, out, n, extra=()):
     import numpy as np
     from PIL import Image
 
-    from parse3d import pano, synth
+    from parse3d import synth
+
+    from .dataset import WALL_COUNTS, WALL_WEIGHTS
 
     img_dir, gt_dir = os.path.join(out, "synthetic", "images"), os.path.join(out, "synthetic", "gt")
     os.makedirs(img_dir, exist_ok=True)
     os.makedirs(gt_dir, exist_ok=True)
-    rooms = {}
+    stems = []
     for seed in range(1_000_000, 1_000_000 + n):
         rng = np.random.default_rng(seed)
-        room = synth.room(seed, width=1024, min_walls=4, max_walls=12, max_tilt_deg=10.0,
-                          furniture=int(rng.integers(0, 7)))
+        walls = int(rng.choice(WALL_COUNTS, p=np.asarray(WALL_WEIGHTS) / sum(WALL_WEIGHTS)))
+        try:
+            room = synth.room(seed, width=1024, min_walls=walls, max_walls=walls, max_tilt_deg=10.0,
+                              furniture=int(rng.integers(0, 9)), realistic=True)
+        except ValueError:
+            continue
         stem = f"synth_{seed}"
         Image.fromarray(room["image"]).save(os.path.join(img_dir, stem + ".png"))
-        rooms[stem] = room
+        np.savetxt(os.path.join(gt_dir, stem + ".txt"), np.asarray(room["corners"]), fmt="%.3f")
+        stems.append(stem)
     layout_out = os.path.join(out, "synthetic", "layout")
     _run_layout(parse3d, model, img_dir, layout_out, extra=list(extra))
-    for stem, room in rooms.items():
-        align_path = os.path.join(layout_out, stem, "align.json")
-        if not os.path.exists(align_path):
-            continue
-        with open(align_path) as f:
-            rotation = np.asarray(json.load(f)["rotation"], dtype=np.float64)
-        rays = pano.px_to_ray(np.asarray(room["corners"], dtype=np.float64), (512, 1024))
-        rays = rays @ np.asarray(room["level_from_input"]) @ rotation.T
-        np.savetxt(os.path.join(gt_dir, stem + ".txt"), pano.ray_to_px(rays, (512, 1024)), fmt="%.3f")
-    pred_dir = os.path.join(out, "synthetic", "pred")
-    found = _collect_predictions(layout_out, pred_dir, rooms)
-    result = _eval(parse3d, pred_dir, gt_dir)
-    result["missing"] = len(rooms) - found
+    result = _eval(parse3d, layout_out, gt_dir)
+    result["missing"] = _missing(layout_out, stems)
     return result
 
 
@@ -109,11 +101,10 @@ def real(parse3d, model, out, layout_dir, extra=()):
             np.savetxt(os.path.join(gt_dir, stem + ".txt"), pts, fmt="%.3f")
             stems.append(stem)
     layout_out = os.path.join(out, "real", "layout")
-    _run_layout(parse3d, model, img_dir, layout_out, extra=["--no-align", *extra])
-    pred_dir = os.path.join(out, "real", "pred")
-    found = _collect_predictions(layout_out, pred_dir, stems)
-    result = _eval(parse3d, pred_dir, gt_dir)
-    result["missing"] = len(stems) - found
+    shutil.rmtree(layout_out, ignore_errors=True)
+    _run_layout(parse3d, model, img_dir, layout_out, extra=list(extra))
+    result = _eval(parse3d, layout_out, gt_dir)
+    result["missing"] = _missing(layout_out, stems)
     return result
 
 
@@ -126,10 +117,11 @@ def main(argv=None) -> int:
     ap.add_argument("--real", default=None, help="the shared data's layout folder (skipped when absent)")
     ap.add_argument("--out", required=True)
     ap.add_argument("--flip-tta", action="store_true", help="run parse3d layout with --flip-tta")
+    ap.add_argument("--no-align", action="store_true", help="run parse3d layout with --no-align")
     args = ap.parse_args(argv)
-    extra = ["--flip-tta"] if args.flip_tta else []
+    extra = (["--flip-tta"] if args.flip_tta else []) + (["--no-align"] if args.no_align else [])
     os.makedirs(args.out, exist_ok=True)
-    summary = {"model": os.path.abspath(args.model), "flip_tta": args.flip_tta}
+    summary = {"model": os.path.abspath(args.model), "flip_tta": args.flip_tta, "align": not args.no_align}
     if args.synthetic:
         summary["synthetic"] = synthetic(args.parse3d, args.model, args.out, args.synthetic, extra)
     if args.real and os.path.isdir(args.real):

@@ -1,11 +1,17 @@
 """Training loop of the bundled layout-1d network on synthetic rooms, within a fixed wall-clock budget.
 
 ``python -m parse3d_train.train OUT_DIR --rooms 3600 --minutes 100`` renders ``--rooms`` synthetic rooms through the
-``parse3d`` wheel into ``OUT_DIR/cache.npz`` (tilted, then aligned by parse3d: :func:`parse3d_train.dataset.build_cache`),
-trains :class:`~parse3d_train.model.CompactHorizonNet` on them with HorizonNet's losses (L1 on the boundary, binary
-cross-entropy on the corner targets) and AdamW, its learning rate on a cosine of the elapsed fraction of the budget,
-and writes ``last.pt``, ``best.pt`` (lowest validation loss), ``history.json`` (losses per epoch) and
-``layout-1d.onnx`` (the best checkpoint, exported with the contract metadata).
+``parse3d`` wheel into ``OUT_DIR/cache.npz`` (realistic look, tilted, then aligned by parse3d:
+:func:`parse3d_train.dataset.build_cache`), trains :class:`~parse3d_train.model.CompactHorizonNet` on them with
+HorizonNet's losses (L1 on the boundary, binary cross-entropy on the corner targets) and AdamW, its learning rate on
+a cosine of the elapsed fraction of the budget, and writes ``last.pt`` (after every epoch, with the optimiser state
+and the training time spent, so that ``--resume`` continues a stopped run within the same budget), ``best.pt``
+(lowest validation loss on held-out synthetic rooms), ``history.json`` (losses per epoch) and ``layout-1d.onnx``
+(the best checkpoint, exported with the contract metadata).
+
+With ``--real LAYOUT_DIR --parse3d PATH`` every epoch also exports the current weights and measures them on the real
+panoramas through ``parse3d layout`` and ``parse3d eval-layout`` (:func:`parse3d_train.evaluate.real`), for the
+model card's curve. The checkpoint is never chosen by that figure: the real panoramas are a test set.
 """
 
 from __future__ import annotations
@@ -43,6 +49,22 @@ def evaluate(model, loader):
     return [s / max(n, 1) for s in sums]
 
 
+def real_scores(model, out_dir, layout_dir, parse3d):
+    """The mean 3D IoU and walls-right share of ``model`` on the real panoramas (for the curve; never for choosing)."""
+    from .evaluate import real
+    from .export import export_layout_1d
+
+    path = os.path.join(out_dir, "epoch.onnx")
+    export_layout_1d(model, path)
+    model.train()
+    res = real(parse3d, path, os.path.join(out_dir, "epoch_eval"), layout_dir)
+    files = res["files"]
+    right = sum(f.get("corner_error") is not None for f in files)
+    mean = res.get("mean") or {}
+    return {"real_iou3d": mean.get("iou3d"), "real_walls_right": right / max(len(files), 1),
+            "real_missing": res["missing"]}
+
+
 def main(argv=None) -> None:
     """Command-line entry point; see the module docstring."""
     import numpy as np
@@ -63,6 +85,9 @@ def main(argv=None) -> None:
     ap.add_argument("--val-fraction", type=float, default=0.05)
     ap.add_argument("--threads", type=int, default=0, help="torch threads (0: torch's default)")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--resume", action="store_true", help="continue from OUT_DIR/last.pt within the same budget")
+    ap.add_argument("--real", default=None, help="the shared data's layout folder: measure every epoch on it")
+    ap.add_argument("--parse3d", default="parse3d", help="the parse3d CLI used for --real")
     args = ap.parse_args(argv)
 
     os.makedirs(args.out, exist_ok=True)
@@ -85,8 +110,18 @@ def main(argv=None) -> None:
     print(f"{parameter_count(model) / 1e6:.2f} M parameters, {len(train_set)} train / {n_val} val rooms")
     opt = torch.optim.AdamW(model.parameters(), lr=args.lr, weight_decay=1e-4)
     budget_s = args.minutes * 60.0
-    start = time.time()
-    history, best, step, epoch = [], float("inf"), 0, 0
+    history, best, step, epoch, spent_s = [], float("inf"), 0, 0, 0.0
+    last_path = os.path.join(args.out, "last.pt")
+    if args.resume and os.path.exists(last_path):
+        state = torch.load(last_path, map_location="cpu")
+        model.load_state_dict(state["model"])
+        opt.load_state_dict(state["optimizer"])
+        step, epoch, spent_s = state["steps"], state["epoch"], state["spent_s"]
+        with open(os.path.join(args.out, "history.json")) as f:
+            history = json.load(f)
+        best = min(r["val_loss"] for r in history)
+        print(f"resumed at epoch {epoch}, step {step}, {spent_s / 60:.1f} of {args.minutes:.0f} minutes spent")
+    start = time.time() - spent_s
     done = False
     while not done:
         epoch += 1
@@ -111,16 +146,23 @@ def main(argv=None) -> None:
         if seen == 0:
             break
         v_total, v_bon, v_cor = evaluate(model, val)
-        rec = {"epoch": epoch, "steps": step, "minutes": (time.time() - start) / 60.0,
+        spent_s = time.time() - start
+        rec = {"epoch": epoch, "steps": step, "minutes": spent_s / 60.0,
                "train_loss": run[0] / seen, "train_boundary_l1": run[1] / seen, "train_corner_bce": run[2] / seen,
                "val_loss": v_total, "val_boundary_l1": v_bon, "val_corner_bce": v_cor}
+        if args.real:
+            rec.update(real_scores(model, args.out, args.real, args.parse3d))
         history.append(rec)
         print(json.dumps(rec), flush=True)
         state = {"model": model.state_dict(), **rec}
-        torch.save(state, os.path.join(args.out, "last.pt"))
         if v_total < best:
             best = v_total
             torch.save(state, os.path.join(args.out, "best.pt"))
+        tmp = last_path + ".tmp"
+        torch.save({**state, "optimizer": opt.state_dict(), "spent_s": spent_s}, tmp)
+        os.replace(tmp, last_path)
+        # Time spent measuring the real panoramas does not count against the training budget.
+        start = time.time() - spent_s
         with open(os.path.join(args.out, "history.json"), "w") as f:
             json.dump(history, f, indent=1)
     model.load_state_dict(torch.load(os.path.join(args.out, "best.pt"), map_location="cpu")["model"])

@@ -51,3 +51,12 @@ def test_bad_options_raise_value_error(kwargs):
 
 def test_exported_from_package():
     assert parse3d.synth.room is synth.room
+
+
+def test_realistic_look_keeps_the_layout_and_changes_the_picture():
+    plain = synth.room(5, width=256, furniture=6)
+    real = synth.room(5, width=256, furniture=6, realistic=True)
+    np.testing.assert_array_equal(plain["corners"], real["corners"])
+    assert plain["camera_height_m"] == real["camera_height_m"]
+    assert not np.array_equal(plain["image"], real["image"])
+    np.testing.assert_array_equal(real["image"], synth.room(5, width=256, furniture=6, realistic=True)["image"])

@@ -31,6 +31,30 @@ def parse(
     """
     ...
 
+def parse_to_folder(
+    color: str | os.PathLike[str],
+    depth: str | os.PathLike[str],
+    camera: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    regions: str | os.PathLike[str] | None = None,
+    depth_format: str = "mm",
+    library: str | os.PathLike[str] | None = None,
+    library_units: str = "any",
+    library_up: str = "z",
+) -> dict[str, Any]:
+    """Parses the RGB-D frame of the files ``color``, ``depth`` and ``camera`` and writes its folder
+    ``out`` exactly as ``parse3d scene`` does (``scene.json``, ``scene.glb``, ``depth.png``,
+    ``instances.png``, ``overlay.png``, the procedural models in ``library/``), whole or not at all.
+
+    ``regions`` is an instance mask file (0 = none; None: automatic region proposals);
+    ``depth_format`` that of ``parse3d scene --depth-format`` (``mm``, ``nyu``, ``sun``, ``tum``,
+    ``npy``, ``scale:<metres>``). Returns the frame's record of ``parse3d scene --json`` (``name``,
+    ``output``, ``objects``, ``classes``, ``regions_aligned``, ``regions``,
+    ``explained_fraction``, ``times_s``). Raises ValueError for bad input, OSError for unreadable
+    files.
+    """
+    ...
+
 def fitting_cost(
     depth: npt.NDArray[np.floating[Any]],
     mask: npt.NDArray[Any],

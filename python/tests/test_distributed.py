@@ -1,6 +1,7 @@
 """``parse3d.distributed`` on local Ray and Dask clusters: 20 panoramas, every output compared with the
 single-process ``parse3d layout`` CLI's (JSON byte for byte; ``align.json`` without its stage timings, which no two
-runs share), and the summary table. Skipped when the extras are not installed, failed under ``CI=true``."""
+runs share), and the summary table; three RGB-D scene folders likewise against ``parse3d scene`` (``scene.json``
+without its stage timings). Skipped when the extras are not installed, failed under ``CI=true``."""
 
 import json
 import os
@@ -113,9 +114,75 @@ def test_dask_matches_the_cli(panoramas, cli_outputs, tmp_path):
     assert df["worker"].nunique() <= 2
 
 
+SCENES = 3
+
+
+@pytest.fixture(scope="module")
+def scene_folders(tmp_path_factory):
+    """Three synthetic RGB-D scene folders (``color.png``, ``depth.png``, ``camera.json``, instance masks)."""
+    root = tmp_path_factory.mktemp("scenes")
+    for seed in range(SCENES):
+        subprocess.run([str(_cli()), "synth-scene", "--seed", str(seed), "-o", str(root / f"scene_{seed}")],
+                       check=True, capture_output=True)
+    return sorted(p for p in root.iterdir() if p.is_dir())
+
+
+@pytest.fixture(scope="module")
+def scene_cli_outputs(scene_folders, tmp_path_factory):
+    out = tmp_path_factory.mktemp("scene_cli")
+    res = subprocess.run([str(_cli()), "scene", str(scene_folders[0].parent), "--regions", "instances", "-o",
+                          str(out)], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    return out
+
+
+def _assert_same_scenes(got, want, frames, df):
+    names = sorted(f.name for f in frames)
+    assert names == sorted(p.name for p in want.iterdir() if p.is_dir())
+    assert names == sorted(p.name for p in got.iterdir() if p.is_dir() and not p.name.startswith("."))
+    for name in names:
+        assert _files(got / name) == _files(want / name), name
+        for rel in _files(want / name):
+            a, b = (got / name / rel).read_bytes(), (want / name / rel).read_bytes()
+            if rel.name == "scene.json":
+                a, b = (json.loads(x) for x in (a, b))
+                a.pop("seconds"), b.pop("seconds")
+            assert a == b, f"{name}/{rel} differs from the CLI's"
+    assert list(df.columns) == list(distributed.SCENE_SUMMARY_COLUMNS)
+    assert list(df["input"]) == [str(f) for f in frames]
+    assert (df["status"] == "ok").all() and (got / "summary.parquet").exists()
+    for _, row in df.iterrows():
+        scene = json.loads((pathlib.Path(row["output"]) / "scene.json").read_text())
+        assert row["objects"] == len(scene["objects"]) and row["objects"] > 0
+        assert row["classes"].split(",") == [o["class"] for o in scene["objects"]]
+        assert 0.0 < row["explained_fraction"] <= 1.0
+
+
+def test_scene_ray_matches_the_cli(scene_folders, scene_cli_outputs, tmp_path):
+    ray = _need("ray")
+    ray.init(num_cpus=2, include_dashboard=False, ignore_reinit_error=True)
+    try:
+        df = distributed.scene_ray(scene_folders, tmp_path, workers=2, regions="instances")
+    finally:
+        ray.shutdown()
+    _assert_same_scenes(tmp_path, scene_cli_outputs, scene_folders, df)
+
+
+def test_scene_dask_matches_the_cli(scene_folders, scene_cli_outputs, tmp_path):
+    _need("distributed")
+    df = distributed.scene_dask(scene_folders, tmp_path, workers=2, regions="instances")
+    _assert_same_scenes(tmp_path, scene_cli_outputs, scene_folders, df)
+
+
 def test_bad_arguments_are_value_errors(tmp_path):
     with pytest.raises(ValueError, match="at least one panorama"):
         distributed.layout_dask([], tmp_path)
+    with pytest.raises(ValueError, match="at least one scene folder"):
+        distributed.scene_dask([], tmp_path)
+    with pytest.raises(ValueError, match="expected a scene folder"):
+        distributed.scene_ray([tmp_path], tmp_path / "out")
+    with pytest.raises(ValueError, match="regions"):
+        distributed._scene_kwargs("auto", "mm", None, "any", "z")
     with pytest.raises(ValueError, match="threads_per_worker"):
         distributed._threads(2, 1, 0)
 

@@ -1,5 +1,6 @@
 //! The `parse3d._native.scene` submodule: the complete scene of one RGB-D
-//! frame (`parse`) and its stages (`fitting_cost`, `align`, `compose`).
+//! frame (`parse`, and `parse_to_folder` from its files to the folder of
+//! `parse3d scene`) and its stages (`fitting_cost`, `align`, `compose`).
 //! Images are numpy arrays (colour H x W x 3 uint8, depth H x W float metres
 //! with 0 = none, regions H x W integer ids with 0 = none); the camera is a
 //! dict `{"fx", "fy", "cx", "cy"}` with an optional 4 x 4
@@ -23,8 +24,11 @@ use parse3d_scene::layout_planes::{LayoutParams, LayoutProposals, frame_and_layo
 use parse3d_scene::library::index::LibraryIndex;
 use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, ModelSource, UpAxis};
 use parse3d_scene::pipeline::output::{render_scene, scene_json};
-use parse3d_scene::pipeline::{SceneParams, SceneRegion, parse_scene, regions_from_labels};
+use parse3d_scene::pipeline::{
+    DepthSource, FrameFiles, SceneParams, SceneRegion, parse_frame_files, parse_scene, regions_from_labels,
+};
 use parse3d_scene::render::{CameraJson, PinholeView};
+use parse3d_scene::rgbd::DepthEncoding;
 
 use crate::convert::{elements, float32_array, matrix4, mesh_of, scene_err};
 
@@ -164,6 +168,50 @@ fn parse<'py>(
     out.set_item("depth", image2(py, rendered.0)?)?;
     out.set_item("instances", image2(py, rendered.1)?)?;
     Ok(out)
+}
+
+/// Parses the RGB-D frame of the files `color`, `depth` and `camera` (and
+/// `regions`, an instance mask; None: automatic proposals) and writes its
+/// folder `out` exactly as `parse3d scene` does (`scene.json`, `scene.glb`,
+/// `depth.png`, `instances.png`, `overlay.png`, the procedural models in
+/// `library/`; the folder is written whole or not at all). `depth_format` is
+/// `parse3d scene --depth-format`'s (`mm`, `nyu`, `sun`, `tum`, `npy`,
+/// `scale:<metres>`). Returns the frame's record of `parse3d scene --json`.
+/// Raises ValueError for bad input and OSError for unreadable files.
+#[pyfunction]
+#[pyo3(signature = (
+    color, depth, camera, out, regions = None, depth_format = "mm", library = None, library_units = "any",
+    library_up = "z"
+))]
+#[allow(clippy::too_many_arguments)]
+fn parse_to_folder<'py>(
+    py: Python<'py>,
+    color: PathBuf,
+    depth: PathBuf,
+    camera: PathBuf,
+    out: PathBuf,
+    regions: Option<PathBuf>,
+    depth_format: &str,
+    library: Option<PathBuf>,
+    library_units: &str,
+    library_up: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    let source = if depth_format == "npy" {
+        DepthSource::NpyMetres
+    } else {
+        DepthSource::Encoded(DepthEncoding::parse(depth_format).map_err(scene_err)?)
+    };
+    let library = library_of(library, library_units, library_up)?;
+    let files = FrameFiles { color, depth, camera, regions };
+    let record = py
+        .detach(|| {
+            let index = LibraryIndex::new(&library)?;
+            let report = parse_frame_files(&files, source, &index, &SceneParams::default(), &out)?;
+            let name = out.file_name().map_or_else(|| "scene".into(), |n| n.to_string_lossy().into_owned());
+            Ok::<_, parse3d_scene::SceneError>(report.to_json(&name, &out))
+        })
+        .map_err(scene_err)?;
+    py_json(py, &record)
 }
 
 /// Eq. 4.1's fitting cost of a mesh (`vertices`, `faces`) placed by
@@ -349,6 +397,7 @@ fn compose<'py>(
 pub fn register(parent: &Bound<'_, PyModule>) -> PyResult<()> {
     let m = PyModule::new(parent.py(), "scene")?;
     m.add_function(wrap_pyfunction!(parse, &m)?)?;
+    m.add_function(wrap_pyfunction!(parse_to_folder, &m)?)?;
     m.add_function(wrap_pyfunction!(fitting_cost, &m)?)?;
     m.add_function(wrap_pyfunction!(align, &m)?)?;
     m.add_function(wrap_pyfunction!(compose, &m)?)?;

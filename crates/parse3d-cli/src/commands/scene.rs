@@ -12,12 +12,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use parse3d_core::Image;
 use parse3d_scene::library::index::LibraryIndex;
 use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, UpAxis};
-use parse3d_scene::pipeline::output::{explained_fraction, write_scene};
-use parse3d_scene::pipeline::{SceneParams, parse_scene, read_regions, regions_from_labels};
-use parse3d_scene::rgbd::{self, DepthEncoding};
+use parse3d_scene::pipeline::{DepthSource, FrameFiles, SceneParams, parse_frame_files};
+use parse3d_scene::rgbd::DepthEncoding;
 
 use crate::exit::{PartialFailure, one_line};
 
@@ -58,19 +56,20 @@ pub struct Args {
     pub json: bool,
 }
 
-/// One frame's files.
+/// One frame: its name and files.
 struct Frame {
     name: String,
-    color: PathBuf,
-    depth: PathBuf,
-    camera: PathBuf,
-    regions: Option<PathBuf>,
+    files: FrameFiles,
 }
 
 /// Runs `parse3d scene`.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let frames = frames(&args)?;
-    let encoding = if args.depth_format == "npy" { None } else { Some(DepthEncoding::parse(&args.depth_format)?) };
+    let depth = if args.depth_format == "npy" {
+        DepthSource::NpyMetres
+    } else {
+        DepthSource::Encoded(DepthEncoding::parse(&args.depth_format)?)
+    };
     let library = read_library(&args)?;
     let index = LibraryIndex::new(&library)?;
     let params = SceneParams::default();
@@ -85,7 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut records = Vec::new();
     for f in &frames {
         let out = if single { args.output.clone() } else { args.output.join(&f.name) };
-        match one_frame(f, encoding, &index, &params, &out) {
+        match one_frame(f, depth, &index, &params, &out) {
             Ok((line, record)) => {
                 if args.json {
                     records.push(record);
@@ -129,64 +128,29 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 /// Parses one frame and writes its folder; returns the summary line and its JSON record.
 fn one_frame(
     f: &Frame,
-    encoding: Option<DepthEncoding>,
+    depth: DepthSource,
     index: &LibraryIndex<'_>,
     params: &SceneParams,
     out: &Path,
 ) -> anyhow::Result<(String, serde_json::Value)> {
-    let camera = rgbd::read_camera(&f.camera)?;
-    let size = (camera.view.camera.width, camera.view.camera.height);
-    let color = rgbd::read_color(&f.color)?;
-    let depth = match encoding {
-        Some(e) => rgbd::read_depth(&f.depth, e)?,
-        None => read_npy_depth(&f.depth)?,
-    };
-    let regions = match &f.regions {
-        Some(path) => Some(regions_from_labels(&read_regions(path, size)?)),
-        None => None,
-    };
-    let parsed = parse_scene(&color, &depth, &camera, regions, index, params)?;
-    let (rendered, _) = write_scene(out, &parsed, index, &color)
-        .with_context(|| format!("{}: cannot write the scene", out.display()))?;
-    let classes: Vec<&str> = parsed.chosen().map(|c| c.alignment.class.as_str()).collect();
-    let t = parsed.times;
-    let explained = explained_fraction(&depth, &rendered, 0.1);
-    let record = serde_json::json!({
-        "name": f.name,
-        "output": out.display().to_string(),
-        "objects": classes.len(),
-        "classes": classes,
-        "regions_aligned": parsed.regions.len(),
-        "regions": parsed.regions.len() + parsed.skipped_regions.len(),
-        "explained_fraction": explained,
-        "times_s": {"frame": t.frame_layout_s, "proposals": t.proposals_s, "align": t.align_s, "compose": t.compose_s},
-    });
+    let report = parse_frame_files(&f.files, depth, index, params, out)?;
+    let t = report.times;
     let line = format!(
         "{}: {} objects ({}), {} of {} regions aligned, {:.1} % of the valid depth explained within 10 %, \
          {:.2} s (frame {:.2}, proposals {:.2}, align {:.2}, compose {:.2})",
         out.display(),
-        classes.len(),
-        classes.join(", "),
-        parsed.regions.len(),
-        parsed.regions.len() + parsed.skipped_regions.len(),
-        100.0 * explained,
-        t.frame_layout_s + t.proposals_s + t.align_s + t.compose_s,
+        report.classes.len(),
+        report.classes.join(", "),
+        report.regions_aligned,
+        report.regions,
+        100.0 * report.explained_fraction,
+        report.seconds(),
         t.frame_layout_s,
         t.proposals_s,
         t.align_s,
         t.compose_s
     );
-    Ok((line, record))
-}
-
-/// A `.npy` depth map of float metres (`[H, W]`; NaN and non-positive values are missing).
-fn read_npy_depth(path: &Path) -> anyhow::Result<Image<f32>> {
-    let a = parse3d_core::npy::read_npy(path)?;
-    let [h, w] = a.shape[..] else {
-        bail!("{}: expected a 2-D depth array [height, width] in metres, found shape {:?}", path.display(), a.shape);
-    };
-    let data = a.data.iter().map(|&z| if z.is_finite() && z > 0.0 { z } else { 0.0 }).collect();
-    Ok(Image::from_vec(w, h, 1, data)?)
+    Ok((line, report.to_json(&f.name, out)))
 }
 
 /// The library of `--library`, or the procedural default.
@@ -209,13 +173,13 @@ fn frames(args: &Args) -> anyhow::Result<Vec<Frame>> {
     let Some(camera) = &args.camera else { bail!("--camera is required with COLOR DEPTH (a camera JSON file)") };
     if args.color.is_file() {
         let name = stem(&args.color);
-        return Ok(vec![Frame {
-            name,
+        let files = FrameFiles {
             color: args.color.clone(),
             depth: depth.clone(),
             camera: camera.clone(),
             regions: args.regions.clone(),
-        }]);
+        };
+        return Ok(vec![Frame { name, files }]);
     }
     let colors = files(&args.color)?;
     let depths = files(depth)?;
@@ -228,7 +192,10 @@ fn frames(args: &Args) -> anyhow::Result<Vec<Frame>> {
         .into_iter()
         .zip(depths)
         .zip(regions)
-        .map(|((c, d), r)| Frame { name: stem(&c), color: c, depth: d, camera: camera.clone(), regions: r })
+        .map(|((c, d), r)| Frame {
+            name: stem(&c),
+            files: FrameFiles { color: c, depth: d, camera: camera.clone(), regions: r },
+        })
         .collect())
 }
 
@@ -254,10 +221,11 @@ fn scene_folders(args: &Args) -> anyhow::Result<Vec<Frame>> {
         .iter()
         .map(|d| Frame {
             name: d.file_name().map_or_else(|| "scene".into(), |n| n.to_string_lossy().into_owned()),
-            color: d.join("color.png"),
-            depth: d.join("depth.png"),
-            camera: args.camera.clone().unwrap_or_else(|| d.join("camera.json")),
-            regions: regions(d),
+            files: FrameFiles {
+                camera: args.camera.clone().unwrap_or_else(|| d.join("camera.json")),
+                regions: regions(d),
+                ..FrameFiles::of_scene_folder(d, false)
+            },
         })
         .collect())
 }

@@ -23,6 +23,7 @@
 //!
 //! [`output`] turns the result into the files of `parse3d scene`.
 
+pub mod frame_files;
 pub mod output;
 mod regions;
 
@@ -40,6 +41,7 @@ use crate::layout_planes::{LayoutParams, LayoutProposals, frame_and_layout};
 use crate::library::index::LibraryIndex;
 use crate::proposals::{ProposalParams, propose_regions};
 use crate::render::{CameraJson, PinholeView};
+pub use frame_files::{DepthSource, FrameFiles, FrameReport, parse_frame_files};
 pub use regions::{SceneRegion, read_regions, regions_from_labels};
 
 /// Parameters of every stage of [`parse_scene`].

@@ -1,6 +1,7 @@
 //! Point clouds: kd-tree search, normals, down-sampling, outlier removal,
 //! RANSAC planes, ICP registration, Chamfer/F-score/EMD metrics, mesh
-//! voxelisation and surface-to-surface distance.
+//! voxelisation and surface-to-surface distance; the evaluation protocols of
+//! single-view object reconstruction and silhouette IoU (`eval`).
 //!
 //! Points are `[f32; 3]` in metres; solvers work in `f64` (see CONVENTIONS.md,
 //! "Units and types"). Transforms are `target_from_source`
@@ -10,6 +11,7 @@
 pub mod downsample;
 pub mod emd;
 pub mod error;
+pub mod eval;
 pub mod icp;
 pub mod io;
 pub mod kdtree;

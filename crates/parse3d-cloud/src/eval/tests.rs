@@ -1,0 +1,177 @@
+use parse3d_core::CoreError;
+use parse3d_core::Image;
+
+use super::silhouette::{SilhouetteIou, silhouette_iou};
+use super::*;
+use crate::testutil::box_surface;
+
+fn shifted(points: &[[f32; 3]], t: [f32; 3]) -> Vec<[f32; 3]> {
+    points.iter().map(|p| [p[0] + t[0], p[1] + t[1], p[2] + t[2]]).collect()
+}
+
+#[test]
+fn identical_clouds_score_zero_under_both_protocols() {
+    for protocol in [Protocol::Pixel2Mesh, Protocol::Pix3d] {
+        let gt = box_surface(protocol.points(), 3);
+        let s = evaluate(&gt, &gt, protocol, 7).unwrap();
+        assert_eq!((s.chamfer, s.emd, s.points), (0.0, 0.0, protocol.points()), "{protocol:?}");
+    }
+}
+
+#[test]
+fn a_shifted_copy_is_zero_after_pix3d_alignment_but_not_under_pixel2mesh() {
+    let gt = box_surface(PIX3D_POINTS, 4);
+    let pred = shifted(&gt, [0.3, -0.1, 0.05]);
+    let pix3d = evaluate(&pred, &gt, Protocol::Pix3d, 1).unwrap();
+    assert!(pix3d.chamfer < 1e-10 && pix3d.emd < 1e-5, "{pix3d:?}");
+    let gt = box_surface(PIXEL2MESH_POINTS, 4);
+    let pred = shifted(&gt, [0.3, -0.1, 0.05]);
+    let p2m = evaluate(&pred, &gt, Protocol::Pixel2Mesh, 1).unwrap();
+    // Every point moves by |t| = 0.32; the optimal matching cannot do better than the shift on this box.
+    assert!(p2m.emd > 0.2 && p2m.chamfer > 1e-3, "{p2m:?}");
+}
+
+#[test]
+fn a_scaled_copy_is_zero_under_pix3d_normalisation() {
+    let gt = box_surface(PIX3D_POINTS, 5);
+    let pred: Vec<[f32; 3]> = gt.iter().map(|p| [p[0] * 2.5 + 1.0, p[1] * 2.5, p[2] * 2.5 - 3.0]).collect();
+    let s = evaluate(&pred, &gt, Protocol::Pix3d, 0).unwrap();
+    assert!(s.chamfer < 1e-10 && s.emd < 1e-5, "{s:?}");
+    assert!(evaluate(&pred, &gt, Protocol::Pixel2Mesh, 0).unwrap().chamfer > 0.1);
+}
+
+#[test]
+fn translation_icp_recovers_an_offset_that_normalisation_leaves() {
+    // One outlier moves the prediction's box centre, so the normalised clouds are offset; ICP removes most of it.
+    let gt = box_surface(PIX3D_POINTS, 6);
+    let (gt_n, _, _) = normalise_unit_box("gt", &gt).unwrap();
+    let pred = shifted(&gt_n, [0.08, 0.0, -0.05]);
+    let (aligned, t) = align_translation(&pred, &gt_n).unwrap();
+    assert!((t[0] + 0.08).abs() < 0.01 && (t[2] - 0.05).abs() < 0.01, "{t:?}");
+    let before = chamfer(&pred, &gt_n).unwrap().l2;
+    let after = chamfer(&aligned, &gt_n).unwrap().l2;
+    assert!(after < 0.2 * before, "{before} -> {after}");
+}
+
+#[test]
+fn hand_computed_two_point_case() {
+    // pred (0,0,0), (1,0,0); gt (0,0.1,0), (1,0,0): nearest distances pred->gt 0.1, 0; gt->pred 0.1, 0.
+    let pred = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
+    let gt = [[0.0, 0.1, 0.0], [1.0, 0.0, 0.0]];
+    let p2m = evaluate(&pred, &gt, Protocol::Pixel2Mesh, 0).unwrap();
+    // Padding repeats the same points in both clouds (same seed, same indices), so the means are unchanged.
+    assert!((p2m.chamfer - (0.005 + 0.005)).abs() < 1e-6, "{p2m:?}");
+    assert!((p2m.pred_to_gt - 0.005).abs() < 1e-6 && (p2m.emd - 0.05).abs() < 1e-6, "{p2m:?}");
+    // Pix3D: both boxes have largest side 1 (x); centres (0.5, 0.05, 0) and (0.5, 0, 0). After centring, pred is
+    // (±0.5, 0, 0) and gt (−0.5, 0.05, 0), (0.5, −0.05, 0); translation ICP pairs each with its own and moves by
+    // the mean offset 0, so the distances are 0.05 each way: Chamfer 0.05 + 0.05, EMD 0.05.
+    let pix3d = evaluate(&pred, &gt, Protocol::Pix3d, 0).unwrap();
+    assert!((pix3d.chamfer - 0.1).abs() < 1e-6 && (pix3d.emd - 0.05).abs() < 1e-6, "{pix3d:?}");
+}
+
+#[test]
+fn resampling_is_deterministic_and_spreads_points() {
+    let dense = box_surface(20_000, 8);
+    let a = resample("c", &dense, 500, 11).unwrap();
+    assert_eq!(a, resample("c", &dense, 500, 11).unwrap());
+    assert_ne!(a, resample("c", &dense, 500, 12).unwrap());
+    assert_eq!(a.len(), 500);
+    // Farthest-point samples cover the cloud better than its first 500 points in random order do.
+    let random: Vec<[f32; 3]> = dense[..500].to_vec();
+    let fps_cover = chamfer(&dense, &a).unwrap().a_to_b;
+    let rnd_cover = chamfer(&dense, &random).unwrap().a_to_b;
+    assert!(fps_cover < rnd_cover, "{fps_cover} vs {rnd_cover}");
+    let small = box_surface(10, 1);
+    let padded = resample("c", &small, 25, 3).unwrap();
+    assert_eq!(&padded[..10], &small[..]);
+    assert!(padded[10..].iter().all(|p| small.contains(p)));
+}
+
+#[test]
+fn normalisation_puts_the_longest_side_on_unit_length() {
+    let pts = [[1.0, 2.0, 3.0], [5.0, 3.0, 3.5]];
+    let (n, c, side) = normalise_unit_box("c", &pts).unwrap();
+    assert_eq!((c, side), ([3.0, 2.5, 3.25], 4.0));
+    assert_eq!(n, vec![[-0.5, -0.125, -0.0625], [0.5, 0.125, 0.0625]]);
+}
+
+#[test]
+fn bad_clouds_are_typed_errors() {
+    let ok = box_surface(50, 1);
+    assert!(matches!(evaluate(&[], &ok, Protocol::Pix3d, 0), Err(CloudError::TooFewPoints { .. })));
+    let nan = [[f32::NAN, 0.0, 0.0]];
+    assert!(matches!(evaluate(&ok, &nan, Protocol::Pixel2Mesh, 0), Err(CloudError::Core(CoreError::NonFinite { .. }))));
+    let point = [[1.0f32, 1.0, 1.0]; 3];
+    let err = evaluate(&point, &ok, Protocol::Pix3d, 0).unwrap_err();
+    assert!(matches!(err, CloudError::Core(CoreError::Degenerate { .. })), "{err}");
+    assert!("chamfer".parse::<Protocol>().is_err());
+    assert_eq!("pix3d".parse::<Protocol>().unwrap(), Protocol::Pix3d);
+}
+
+fn mask(w: usize, h: usize, inside: impl Fn(usize, usize) -> bool) -> Image<f32> {
+    let data = (0..w * h).map(|i| if inside(i % w, i / w) { 1.0 } else { 0.0 }).collect();
+    Image::from_vec(w, h, 1, data).unwrap()
+}
+
+#[test]
+fn silhouette_iou_known_answers() {
+    // GT: columns 0..8 of a 10 x 4 image (32 px); visible: columns 0..4 (16 px); occluded: columns 4..8.
+    let gt = mask(10, 4, |x, _| x < 8);
+    let vis = mask(10, 4, |x, _| x < 4);
+    // The visible mask as prediction: full 16/32, visible 1, occluded 0.
+    let s = silhouette_iou(&vis, &gt, &vis).unwrap();
+    assert_eq!(s, SilhouetteIou { full: 0.5, visible: Some(1.0), occluded: Some(0.0) });
+    // Columns 0..6: full 24/32; occluded: pred 4..6 (8 px) vs gt 4..8 (16 px) = 0.5.
+    let s = silhouette_iou(&mask(10, 4, |x, _| x < 6), &gt, &vis).unwrap();
+    assert_eq!(s, SilhouetteIou { full: 0.75, visible: Some(1.0), occluded: Some(0.5) });
+    // Probabilities: 0.5 is inside, 0.49 outside.
+    let mut p = mask(10, 4, |x, _| x < 8);
+    p.data_mut()[0] = 0.49;
+    p.data_mut()[1] = 0.5;
+    let s = silhouette_iou(&p, &gt, &vis).unwrap();
+    assert_eq!(s.full, 31.0 / 32.0);
+    // Nothing occluded and nothing predicted there: the occluded IoU is undefined.
+    let s = silhouette_iou(&gt, &gt, &gt).unwrap();
+    assert_eq!((s.full, s.visible, s.occluded), (1.0, Some(1.0), None));
+}
+
+#[test]
+fn silhouette_bad_masks_are_typed_errors() {
+    let gt = mask(10, 4, |x, _| x < 8);
+    let other = mask(9, 4, |x, _| x < 8);
+    let err = silhouette_iou(&other, &gt, &gt).unwrap_err();
+    assert!(matches!(err, CloudError::SizeMismatch { .. }) && err.to_string().contains("predicted mask"), "{err}");
+    assert!(matches!(silhouette_iou(&gt, &gt, &other), Err(CloudError::SizeMismatch { .. })));
+    let rgb = Image::from_vec(10, 4, 3, vec![0.0f32; 120]).unwrap();
+    assert!(matches!(silhouette_iou(&rgb, &gt, &gt), Err(CloudError::SizeMismatch { .. })));
+    let empty = mask(10, 4, |_, _| false);
+    let err = silhouette_iou(&gt, &empty, &gt).unwrap_err();
+    assert!(matches!(err, CloudError::Core(CoreError::Degenerate { .. })), "{err}");
+    let mut nan = gt.clone();
+    nan.data_mut()[3] = f32::NAN;
+    assert!(matches!(silhouette_iou(&nan, &gt, &gt), Err(CloudError::Core(CoreError::NonFinite { .. }))));
+}
+
+#[test]
+fn files_pair_by_key_and_meshes_are_sampled() {
+    let dir = tempfile::tempdir().unwrap();
+    let (p, g) = (dir.path().join("p"), dir.path().join("g"));
+    std::fs::create_dir_all(&p).unwrap();
+    std::fs::create_dir_all(&g).unwrap();
+    for (d, names) in [(&p, ["a.pred.xyz", "b.xyz", "notes.md"]), (&g, ["a.xyz", "c.xyz", "b.ply"])] {
+        for n in names {
+            std::fs::write(d.join(n), "0 0 0\n").unwrap();
+        }
+    }
+    let pairing = files::pair_by_key(&p, &g, &files::CLOUD_EXTENSIONS).unwrap();
+    let keys: Vec<&str> = pairing.pairs.iter().map(|(k, _, _)| k.as_str()).collect();
+    assert_eq!(keys, ["a", "b"]);
+    assert_eq!(pairing.missing_predictions, ["c"]);
+    assert!(files::pair_by_key(&p, &g.join("a.xyz"), &["xyz"]).is_err());
+    let mesh = parse3d_core::mesh::TriMesh::cuboid([0.0; 3], [1.0, 2.0, 0.5]);
+    let path = dir.path().join("box.obj");
+    parse3d_core::mesh::save_mesh(&mesh, &path).unwrap();
+    let pts = files::load_eval_cloud(&path, 300, 0).unwrap();
+    assert_eq!(pts.len(), 300);
+    assert!(pts.iter().all(|q| q[1] >= -1e-6 && q[1] <= 2.0 + 1e-6));
+}

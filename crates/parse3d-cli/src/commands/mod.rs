@@ -3,8 +3,10 @@
 use clap::Subcommand;
 
 pub mod align;
+pub mod eval_cloud;
 pub mod eval_layout;
 pub mod eval_scene;
+pub mod eval_silhouette;
 pub mod fit_primitives;
 pub mod icp;
 pub mod inspect;
@@ -24,11 +26,17 @@ pub mod synth_scene;
 pub enum Command {
     /// Align a panorama to its Manhattan frame (vertical up, walls along x/y); optionally write the line map and a JSON record.
     Align(align::Args),
+    /// Score predicted object point clouds against ground truth under a protocol of the seed: pixel2mesh
+    /// (viewer-centred, 2466 points, squared Chamfer) or pix3d (1024 points, unit box, translation-only ICP,
+    /// Euclidean Chamfer), with the exact EMD.
+    EvalCloud(eval_cloud::Args),
     /// Evaluate predicted room layouts against ground truth (3D/2D IoU, corner and pixel error, depth RMSE, delta1).
     EvalLayout(eval_layout::Args),
     /// Evaluate a parsed RGB-D scene (scene.json) against ground truth with the seed's measures (voxel occupancy and
     /// free space, layout pixel and depth error, instance coverage, semantics), optionally with the bbox baseline.
     EvalScene(eval_scene::Args),
+    /// Silhouette IoU of predicted object masks on the full, visible and occluded parts.
+    EvalSilhouette(eval_silhouette::Args),
     /// Score cuboids (primitives.json) against a mesh: 3D IoU at 30^3 and the surface-to-surface distance.
     EvalPrimitives(fit_primitives::EvalArgs),
     /// Parse a mesh, point cloud or depth map into oriented cuboids (Gaussian-field parsing):
@@ -70,8 +78,10 @@ pub enum Command {
 pub fn run(command: Command) -> anyhow::Result<()> {
     match command {
         Command::Align(args) => align::run(args),
+        Command::EvalCloud(args) => eval_cloud::run(args),
         Command::EvalLayout(args) => eval_layout::run(args),
         Command::EvalScene(args) => eval_scene::run(args),
+        Command::EvalSilhouette(args) => eval_silhouette::run(args),
         Command::EvalPrimitives(args) => fit_primitives::run_eval(args),
         Command::FitPrimitives(args) => fit_primitives::run(args),
         Command::Icp(args) => icp::run(args),

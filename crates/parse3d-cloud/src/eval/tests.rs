@@ -42,7 +42,7 @@ fn a_scaled_copy_is_zero_under_pix3d_normalisation() {
 
 #[test]
 fn translation_icp_recovers_an_offset_that_normalisation_leaves() {
-    // One outlier moves the prediction's box centre, so the normalised clouds are offset; ICP removes most of it.
+    // Clouds of the unit box that are offset (as when a stray point moves one box centre): ICP removes the offset.
     let gt = box_surface(PIX3D_POINTS, 6);
     let (gt_n, _, _) = normalise_unit_box("gt", &gt).unwrap();
     let pred = shifted(&gt_n, [0.08, 0.0, -0.05]);
@@ -53,20 +53,31 @@ fn translation_icp_recovers_an_offset_that_normalisation_leaves() {
     assert!(after < 0.2 * before, "{before} -> {after}");
 }
 
+/// `n / 2` copies of `a` followed by `n / 2` copies of `b`: a two-point case at the protocol's size, so no
+/// resampling changes the weights.
+fn two_points(a: [f32; 3], b: [f32; 3], n: usize) -> Vec<[f32; 3]> {
+    (0..n).map(|i| if i < n / 2 { a } else { b }).collect()
+}
+
 #[test]
 fn hand_computed_two_point_case() {
     // pred (0,0,0), (1,0,0); gt (0,0.1,0), (1,0,0): nearest distances pred->gt 0.1, 0; gt->pred 0.1, 0.
-    let pred = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]];
-    let gt = [[0.0, 0.1, 0.0], [1.0, 0.0, 0.0]];
+    let n = PIXEL2MESH_POINTS;
+    let pred = two_points([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], n);
+    let gt = two_points([0.0, 0.1, 0.0], [1.0, 0.0, 0.0], n);
     let p2m = evaluate(&pred, &gt, Protocol::Pixel2Mesh, 0).unwrap();
-    // Padding repeats the same points in both clouds (same seed, same indices), so the means are unchanged.
-    assert!((p2m.chamfer - (0.005 + 0.005)).abs() < 1e-6, "{p2m:?}");
-    assert!((p2m.pred_to_gt - 0.005).abs() < 1e-6 && (p2m.emd - 0.05).abs() < 1e-6, "{p2m:?}");
-    // Pix3D: both boxes have largest side 1 (x); centres (0.5, 0.05, 0) and (0.5, 0, 0). After centring, pred is
-    // (±0.5, 0, 0) and gt (−0.5, 0.05, 0), (0.5, −0.05, 0); translation ICP pairs each with its own and moves by
-    // the mean offset 0, so the distances are 0.05 each way: Chamfer 0.05 + 0.05, EMD 0.05.
+    // Squared: (0.01 + 0)/2 each way; EMD: half the points matched at 0.1, half at 0.
+    assert!((p2m.chamfer - 0.01).abs() < 1e-6 && (p2m.pred_to_gt - 0.005).abs() < 1e-6, "{p2m:?}");
+    assert!((p2m.emd - 0.05).abs() < 1e-6, "{p2m:?}");
+    // Pix3D: both boxes have largest side 1 (along x), centres (0.5, 0, 0) and (0.5, 0.05, 0). Centred, pred is
+    // (±0.5, 0, 0) and gt (−0.5, 0.05, 0), (0.5, −0.05, 0); the offsets of the pairs cancel, so ICP stays put
+    // and every distance is 0.05: Chamfer 0.05 + 0.05 (Euclidean), EMD 0.05.
+    let n = PIX3D_POINTS;
+    let pred = two_points([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], n);
+    let gt = two_points([0.0, 0.1, 0.0], [1.0, 0.0, 0.0], n);
     let pix3d = evaluate(&pred, &gt, Protocol::Pix3d, 0).unwrap();
     assert!((pix3d.chamfer - 0.1).abs() < 1e-6 && (pix3d.emd - 0.05).abs() < 1e-6, "{pix3d:?}");
+    assert!(pix3d.icp_translation.iter().all(|t| t.abs() < 1e-7), "{pix3d:?}");
 }
 
 #[test]

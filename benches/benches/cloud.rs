@@ -1,5 +1,5 @@
 //! Criterion benches of parse3d-cloud's hot paths: kd-tree search, normals,
-//! ICP, Chamfer, EMD (exact and approximate) and voxelisation.
+//! ICP, Chamfer, EMD (exact and approximate), voxelisation and the object evaluation protocols.
 
 // Bench setup and measured calls unwrap: a failure there is a broken bench, not user input.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -9,6 +9,7 @@ use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use parse3d_cloud::emd::{emd_approx, emd_exact};
+use parse3d_cloud::eval::{Protocol, evaluate};
 use parse3d_cloud::icp::{IcpMode, IcpParams, IcpTarget};
 use parse3d_cloud::kdtree::KdTree;
 use parse3d_cloud::metrics::chamfer;
@@ -132,6 +133,18 @@ fn bench_emd(c: &mut Criterion) {
     g.finish();
 }
 
+fn bench_eval(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cloud/eval");
+    g.sample_size(10).measurement_time(Duration::from_secs(5));
+    for (name, protocol) in [("pixel2mesh_2466", Protocol::Pixel2Mesh), ("pix3d_1024", Protocol::Pix3d)] {
+        let n = protocol.points();
+        let a = surface_cloud(n, 10);
+        let b = rotated(&surface_cloud(n, 11), 0.2, [0.05, 0.0, 0.0]);
+        g.bench_function(name, |bch| bch.iter(|| evaluate(black_box(&a), black_box(&b), protocol, 0).unwrap()));
+    }
+    g.finish();
+}
+
 fn bench_voxelize(c: &mut Criterion) {
     let mut g = c.benchmark_group("cloud/voxelize_128");
     g.sample_size(10).measurement_time(Duration::from_secs(4));
@@ -144,5 +157,5 @@ fn bench_voxelize(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_search_and_normals, bench_icp, bench_chamfer, bench_emd, bench_voxelize);
+criterion_group!(benches, bench_search_and_normals, bench_icp, bench_chamfer, bench_emd, bench_eval, bench_voxelize);
 criterion_main!(benches);

@@ -69,7 +69,7 @@ pub fn normalise_unit_box(what: &str, points: &[[f32; 3]]) -> Result<(Vec<[f32; 
     let (lo, hi) = parse3d_core::geometry::vec3::bounds_f32(points);
     let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
     let side = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
-    if !(side > 0.0) {
+    if side <= 0.0 {
         return Err(CloudError::degenerate(what, "all points coincide: the bounding box has no size to normalise"));
     }
     let out = points

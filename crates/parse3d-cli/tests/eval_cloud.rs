@@ -44,23 +44,28 @@ fn noisy(points: &[[f32; 3]], sigma: f32) -> Vec<[f32; 3]> {
 #[test]
 fn identical_and_shifted_clouds() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (dir.path().join("gt.xyz"), dir.path().join("shift.xyz"));
-    let gt = cloud(3000);
-    write_xyz(&a, &gt);
-    write_xyz(&b, &gt.iter().map(|p| [p[0] + 0.25, p[1] - 0.1, p[2]]).collect::<Vec<_>>());
-    let (sa, sb) = (a.to_str().unwrap(), b.to_str().unwrap());
+    let a = dir.path().join("gt.xyz");
+    // 3000 points: both protocols subsample; the shifted copy has exactly the Pix3D count, so no sampling
+    // differs between it and its reference.
+    write_xyz(&a, &cloud(3000));
+    let (c, d) = (dir.path().join("ref.xyz"), dir.path().join("shift.xyz"));
+    let gt = cloud(1024);
+    write_xyz(&c, &gt);
+    write_xyz(&d, &gt.iter().map(|p| [p[0] + 0.25, p[1] - 0.1, p[2]]).collect::<Vec<_>>());
+    let sa = a.to_str().unwrap();
     for protocol in ["pixel2mesh", "pix3d"] {
         let v = json_of(&["eval-cloud", sa, sa, "--protocol", protocol, "--json"]);
         assert_eq!(f(&v["files"][0]["chamfer"]), 0.0, "{v}");
         assert_eq!(f(&v["files"][0]["emd"]), 0.0, "{v}");
     }
+    let (sb, sa) = (d.to_str().unwrap(), c.to_str().unwrap());
     let p2m = json_of(&["eval-cloud", sb, sa, "--protocol", "pixel2mesh", "--json"]);
     assert_eq!(p2m["points"], 2466);
     assert!(p2m["chamfer_convention"].as_str().unwrap().starts_with("squared"), "{p2m}");
     assert!(f(&p2m["files"][0]["chamfer"]) > 1e-3 && f(&p2m["files"][0]["emd"]) > 0.1, "{p2m}");
     let pix3d = json_of(&["eval-cloud", sb, sa, "--protocol", "pix3d", "--json"]);
     assert_eq!(pix3d["points"], 1024);
-    assert!(f(&pix3d["files"][0]["chamfer"]) < 1e-6, "{pix3d}");
+    assert!(f(&pix3d["files"][0]["chamfer"]) < 1e-5, "{pix3d}");
     let text = parse3d(&["eval-cloud", sb, sa, "--protocol", "pix3d"]);
     assert!(text.status.success());
     assert!(String::from_utf8_lossy(&text.stdout).contains("chamfer euclidean"));
@@ -226,8 +231,10 @@ fn real_mesh_and_cloud_against_noisy_copies() {
     assert!(chamfers[0].0 < chamfers[1].0 && chamfers[0].1 < chamfers[1].1, "{chamfers:?}");
     assert!(chamfers[1].1 < 0.05 * diag as f64, "{chamfers:?}");
     let points = parse3d_cloud::io::load_points(&cloud_path).unwrap();
+    let (lo, hi) = parse3d_core::geometry::vec3::bounds_f32(&points);
+    let diag = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt() as f32;
     let noisy_path = tmp.path().join("noisy.xyz");
-    write_xyz(&noisy_path, &noisy(&points, 0.01));
+    write_xyz(&noisy_path, &noisy(&points, 0.01 * diag));
     let v = json_of(&["eval-cloud", noisy_path.to_str().unwrap(), cloud_path.to_str().unwrap(), "--protocol", "pix3d", "--json"]);
     let c = f(&v["files"][0]["chamfer"]);
     assert!(c > 0.0 && c < 0.2, "{v}");

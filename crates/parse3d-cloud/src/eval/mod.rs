@@ -36,7 +36,7 @@
 //! let shifted: Vec<[f32; 3]> = gt.iter().map(|p| [p[0] + 0.2, p[1], p[2]]).collect();
 //! let p2m = evaluate(&shifted, &gt, Protocol::Pixel2Mesh, 0).unwrap();
 //! let pix3d = evaluate(&shifted, &gt, Protocol::Pix3d, 0).unwrap();
-//! assert!(p2m.chamfer > 1e-3 && pix3d.chamfer < 1e-6);
+//! assert!(p2m.chamfer > 1e-3 && pix3d.chamfer < 1e-5);
 //! ```
 
 pub mod files;

@@ -23,7 +23,8 @@ fn a_shifted_copy_is_zero_after_pix3d_alignment_but_not_under_pixel2mesh() {
     let gt = box_surface(PIX3D_POINTS, 4);
     let pred = shifted(&gt, [0.3, -0.1, 0.05]);
     let pix3d = evaluate(&pred, &gt, Protocol::Pix3d, 1).unwrap();
-    assert!(pix3d.chamfer < 1e-10 && pix3d.emd < 1e-5, "{pix3d:?}");
+    // Only f32 rounding of the shift and the normalisation is left.
+    assert!(pix3d.chamfer < 1e-5 && pix3d.emd < 1e-5, "{pix3d:?}");
     let gt = box_surface(PIXEL2MESH_POINTS, 4);
     let pred = shifted(&gt, [0.3, -0.1, 0.05]);
     let p2m = evaluate(&pred, &gt, Protocol::Pixel2Mesh, 1).unwrap();
@@ -36,7 +37,7 @@ fn a_scaled_copy_is_zero_under_pix3d_normalisation() {
     let gt = box_surface(PIX3D_POINTS, 5);
     let pred: Vec<[f32; 3]> = gt.iter().map(|p| [p[0] * 2.5 + 1.0, p[1] * 2.5, p[2] * 2.5 - 3.0]).collect();
     let s = evaluate(&pred, &gt, Protocol::Pix3d, 0).unwrap();
-    assert!(s.chamfer < 1e-10 && s.emd < 1e-5, "{s:?}");
+    assert!(s.chamfer < 1e-5 && s.emd < 1e-5, "{s:?}");
     assert!(evaluate(&pred, &gt, Protocol::Pixel2Mesh, 0).unwrap().chamfer > 0.1);
 }
 

@@ -187,3 +187,32 @@ fn files_pair_by_key_and_meshes_are_sampled() {
     assert_eq!(pts.len(), 300);
     assert!(pts.iter().all(|q| q[1] >= -1e-6 && q[1] <= 2.0 + 1e-6));
 }
+
+/// Times each protocol at its point count (run with `--ignored --nocapture`; the figures of BENCHMARKS.md).
+#[test]
+#[ignore = "timing, not a check"]
+fn time_protocols() {
+    for protocol in [Protocol::Pixel2Mesh, Protocol::Pix3d] {
+        let n = protocol.points();
+        let gt = box_surface(n, 21);
+        let pred: Vec<[f32; 3]> = box_surface(n, 22).iter().map(|p| [p[0] + 0.02, p[1], p[2] - 0.01]).collect();
+        let mut times = Vec::new();
+        for _ in 0..5 {
+            let t = std::time::Instant::now();
+            std::hint::black_box(evaluate(&pred, &gt, protocol, 0).unwrap());
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
+        let dense = box_surface(20 * n, 23);
+        let t = std::time::Instant::now();
+        std::hint::black_box(resample("dense", &dense, n, 0).unwrap());
+        let fps_ms = t.elapsed().as_secs_f64() * 1e3;
+        println!(
+            "{}: {n} points, median of 5 {:.1} ms (min {:.1}); farthest-point resampling from {} points {fps_ms:.1} ms",
+            protocol.name(),
+            times[2],
+            times[0],
+            20 * n
+        );
+    }
+}

@@ -38,23 +38,44 @@ fn d2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
+/// Points per parallel task of farthest-point sampling: each pass updates and scans this many at once, so a
+/// cloud of a few thousand points runs on one thread without synchronisation.
+const FPS_CHUNK: usize = 16_384;
+
+/// The farther of two `(index, squared distance)` candidates; ties to the lower index, so the order of the
+/// samples does not depend on the number of threads.
+#[inline]
+fn farther(a: (usize, f32), b: (usize, f32)) -> (usize, f32) {
+    if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a }
+}
+
 /// The indices of `n < points.len()` farthest-point samples starting at `first`.
 fn farthest_point_indices(points: &[[f32; 3]], n: usize, first: usize) -> Vec<usize> {
-    let mut nearest: Vec<f32> = points.par_iter().map(|p| d2(p, &points[first])).collect();
+    let mut nearest = vec![f32::INFINITY; points.len()];
     let mut kept = Vec::with_capacity(n);
-    kept.push(first);
-    while kept.len() < n {
-        // The farthest point from the kept set; ties to the lower index, so the order is thread-independent.
-        let (next, _) = nearest
-            .par_iter()
-            .enumerate()
-            .map(|(i, &d)| (i, d))
-            .reduce(|| (usize::MAX, f32::NEG_INFINITY), |a, b| if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a });
+    let mut next = first;
+    loop {
         kept.push(next);
+        if kept.len() == n {
+            return kept;
+        }
         let q = points[next];
-        nearest.par_iter_mut().zip(points.par_iter()).with_min_len(1024).for_each(|(m, p)| *m = m.min(d2(p, &q)));
+        // One pass: lower each point's distance to the kept set by the new sample, and find the farthest point.
+        next = nearest
+            .par_chunks_mut(FPS_CHUNK)
+            .zip(points.par_chunks(FPS_CHUNK))
+            .enumerate()
+            .map(|(c, (near, pts))| {
+                let mut best = (usize::MAX, f32::NEG_INFINITY);
+                for (i, (m, p)) in near.iter_mut().zip(pts).enumerate() {
+                    *m = m.min(d2(p, &q));
+                    best = farther(best, (c * FPS_CHUNK + i, *m));
+                }
+                best
+            })
+            .reduce(|| (usize::MAX, f32::NEG_INFINITY), farther)
+            .0;
     }
-    kept
 }
 
 /// `points` moved so the centre of their axis-aligned bounding box is the origin and scaled so the box's

@@ -216,3 +216,41 @@ fn time_protocols() {
         );
     }
 }
+
+#[test]
+fn real_bunny_against_noisy_copies() {
+    let Some(path) = parse3d_core::testdata::shared_data("meshes/stanford_bunny_trimesh.ply") else { return };
+    let mesh = parse3d_core::mesh::load_mesh(&path).unwrap();
+    let (lo, hi) = mesh.bounds().unwrap();
+    let diag = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f32>().sqrt();
+    let sample = |m: &parse3d_core::mesh::TriMesh, n: usize| {
+        parse3d_core::mesh::sampling::sample_poisson_disk(m, n, 0).unwrap().points
+    };
+    let gt_dense = sample(&mesh, 20_000);
+    let mut last = [0.0f64; 4];
+    for (step, sigma) in [0.0025f32, 0.01].into_iter().enumerate() {
+        // Vertices moved by a seeded uniform offset of up to sigma of the diagonal per axis.
+        let noisy_mesh = {
+            let mut rng = <rand_pcg::Pcg64 as rand::SeedableRng>::seed_from_u64(9);
+            let mut m = mesh.clone();
+            for p in &mut m.positions {
+                for v in p.iter_mut() {
+                    *v += sigma * diag * rand::Rng::random_range(&mut rng, -1.0f32..1.0);
+                }
+            }
+            m
+        };
+        let pred = sample(&noisy_mesh, 20_000);
+        let p2m = evaluate(&pred, &gt_dense, Protocol::Pixel2Mesh, 0).unwrap();
+        let pix3d = evaluate(&pred, &gt_dense, Protocol::Pix3d, 0).unwrap();
+        eprintln!("bunny, noise {sigma} of the diagonal: pixel2mesh {p2m:?}; pix3d {pix3d:?}");
+        let now = [p2m.chamfer, p2m.emd, pix3d.chamfer, pix3d.emd];
+        assert!(now.iter().all(|v| *v > 0.0 && v.is_finite()), "{now:?}");
+        if step == 1 {
+            assert!(now.iter().zip(&last).all(|(b, a)| b > a), "more noise, larger distances: {last:?} -> {now:?}");
+        }
+        last = now;
+    }
+    // EMD below 5 % of the diagonal (Pixel2Mesh: metres; Pix3D: the unit box, whose side is about 0.78 of it).
+    assert!(last[1] < 0.05 * diag as f64 && last[3] < 0.05, "{last:?}");
+}

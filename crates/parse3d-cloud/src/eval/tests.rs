@@ -251,6 +251,6 @@ fn real_bunny_against_noisy_copies() {
         }
         last = now;
     }
-    // EMD below 5 % of the diagonal (Pixel2Mesh: metres; Pix3D: the unit box, whose side is about 0.78 of it).
+    // The EMD stays below 5 % of the size: of the diagonal (Pixel2Mesh, metres) and of the unit box side (Pix3D).
     assert!(last[1] < 0.05 * diag as f64 && last[3] < 0.05, "{last:?}");
 }

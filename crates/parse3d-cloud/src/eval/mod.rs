@@ -52,7 +52,7 @@ use crate::error::CloudError;
 use crate::icp::{IcpMode, IcpParams, register, transform_points};
 use crate::metrics::chamfer;
 
-pub use resample::{normalise_unit_box, resample};
+pub use resample::{UnitBoxCloud, normalise_unit_box, resample};
 
 /// The point count of the Pixel2Mesh protocol (the vertices of its final mesh).
 pub const PIXEL2MESH_POINTS: usize = 2466;
@@ -138,8 +138,8 @@ pub fn evaluate(pred: &[[f32; 3]], gt: &[[f32; 3]], protocol: Protocol, seed: u6
     let (pred, gt, icp_translation) = match protocol {
         Protocol::Pixel2Mesh => (pred, gt, [0.0; 3]),
         Protocol::Pix3d => {
-            let (pred, _, _) = normalise_unit_box("predicted cloud", &pred)?;
-            let (gt, _, _) = normalise_unit_box("ground-truth cloud", &gt)?;
+            let pred = normalise_unit_box("predicted cloud", &pred)?.points;
+            let gt = normalise_unit_box("ground-truth cloud", &gt)?.points;
             let (aligned, t) = align_translation(&pred, &gt)?;
             (aligned, gt, t)
         }

@@ -78,14 +78,25 @@ fn farthest_point_indices(points: &[[f32; 3]], n: usize, first: usize) -> Vec<us
     }
 }
 
+/// A cloud normalised by [`normalise_unit_box`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitBoxCloud {
+    /// The normalised points.
+    pub points: Vec<[f32; 3]>,
+    /// The centre of the input's bounding box.
+    pub centre: [f64; 3],
+    /// The largest side of the input's bounding box.
+    pub side: f64,
+}
+
 /// `points` moved so the centre of their axis-aligned bounding box is the origin and scaled so the box's
-/// largest side is 1 (3D-LMNet's `scale`; CONVENTIONS.md, "Viewer-centred object frame"). Returns the
-/// normalised points with the box centre and largest side of the input.
+/// largest side is 1 (3D-LMNet's `scale`; CONVENTIONS.md, "Viewer-centred object frame"), with the box centre
+/// and largest side of the input.
 ///
 /// # Errors
 /// Those of [`check_cloud`] for an empty or non-finite cloud, and [`CloudError::Core`] with
 /// [`Degenerate`](parse3d_core::CoreError::Degenerate) when every point is the same (a box of size 0).
-pub fn normalise_unit_box(what: &str, points: &[[f32; 3]]) -> Result<(Vec<[f32; 3]>, [f64; 3], f64), CloudError> {
+pub fn normalise_unit_box(what: &str, points: &[[f32; 3]]) -> Result<UnitBoxCloud, CloudError> {
     check_cloud(what, points, 1)?;
     let (lo, hi) = parse3d_core::geometry::vec3::bounds_f32(points);
     let centre: [f64; 3] = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
@@ -97,5 +108,5 @@ pub fn normalise_unit_box(what: &str, points: &[[f32; 3]]) -> Result<(Vec<[f32; 
         .par_iter()
         .map(|p| std::array::from_fn(|k| ((p[k] as f64 - centre[k]) / side) as f32))
         .collect();
-    Ok((out, centre, side))
+    Ok(UnitBoxCloud { points: out, centre, side })
 }

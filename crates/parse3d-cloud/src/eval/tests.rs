@@ -45,7 +45,7 @@ fn a_scaled_copy_is_zero_under_pix3d_normalisation() {
 fn translation_icp_recovers_an_offset_that_normalisation_leaves() {
     // Clouds of the unit box that are offset (as when a stray point moves one box centre): ICP removes the offset.
     let gt = box_surface(PIX3D_POINTS, 6);
-    let (gt_n, _, _) = normalise_unit_box("gt", &gt).unwrap();
+    let gt_n = normalise_unit_box("gt", &gt).unwrap().points;
     let pred = shifted(&gt_n, [0.08, 0.0, -0.05]);
     let (aligned, t) = align_translation(&pred, &gt_n).unwrap();
     assert!((t[0] + 0.08).abs() < 0.01 && (t[2] - 0.05).abs() < 0.01, "{t:?}");
@@ -102,9 +102,9 @@ fn resampling_is_deterministic_and_spreads_points() {
 #[test]
 fn normalisation_puts_the_longest_side_on_unit_length() {
     let pts = [[1.0, 2.0, 3.0], [5.0, 3.0, 3.5]];
-    let (n, c, side) = normalise_unit_box("c", &pts).unwrap();
-    assert_eq!((c, side), ([3.0, 2.5, 3.25], 4.0));
-    assert_eq!(n, vec![[-0.5, -0.125, -0.0625], [0.5, 0.125, 0.0625]]);
+    let n = normalise_unit_box("c", &pts).unwrap();
+    assert_eq!((n.centre, n.side), ([3.0, 2.5, 3.25], 4.0));
+    assert_eq!(n.points, vec![[-0.5, -0.125, -0.0625], [0.5, 0.125, 0.0625]]);
 }
 
 #[test]

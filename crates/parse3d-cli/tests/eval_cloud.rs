@@ -1,5 +1,8 @@
 //! `parse3d eval-cloud` and `parse3d eval-silhouette`: known answers, folders, bad input and real data.
 
+// Test helpers unwrap: a failure there is a broken test, not user input.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
 mod common;
 
 use std::path::Path;

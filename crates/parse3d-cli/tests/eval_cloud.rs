@@ -145,7 +145,8 @@ fn silhouette_known_answers_and_bad_masks() {
     let v = json_of(&["eval-silhouette", &s("pred.png"), &s("gt.png"), "--visible", &s("vis.png"), "--json"]);
     let file = &v["files"][0];
     assert_eq!((f(&file["full"]), f(&file["visible"]), f(&file["occluded"])), (0.75, 1.0, 0.5), "{v}");
-    for (pred, gt, needle) in [("small.png", "gt.png", "expected 1 channel of 10 x 4"), ("pred.png", "empty.png", "empty")]
+    for (pred, gt, needle) in
+        [("small.png", "gt.png", "expected 1 channel of 10 x 4"), ("pred.png", "empty.png", "empty")]
     {
         let out = parse3d(&["eval-silhouette", &s(pred), &s(gt), "--visible", &s("vis.png")]);
         assert_eq!(out.status.code(), Some(1));
@@ -211,7 +212,8 @@ fn real_pix3d_masks_against_eroded_copies() {
 #[test]
 fn real_mesh_and_cloud_against_noisy_copies() {
     let Some(bunny) = parse3d_core::testdata::shared_data("meshes/stanford_bunny_trimesh.ply") else { return };
-    let Some(cloud_path) = parse3d_core::testdata::shared_data("pointclouds/ems_single_superquadric/noisy_pointCloud_example_1.ply")
+    let Some(cloud_path) =
+        parse3d_core::testdata::shared_data("pointclouds/ems_single_superquadric/noisy_pointCloud_example_1.ply")
     else {
         return;
     };
@@ -225,10 +227,24 @@ fn real_mesh_and_cloud_against_noisy_copies() {
         m.positions = noisy(&mesh.positions, sigma * diag);
         let path = tmp.path().join(format!("bunny_{sigma}.ply"));
         parse3d_core::mesh::save_mesh(&m, &path).unwrap();
-        let v = json_of(&["eval-cloud", path.to_str().unwrap(), bunny.to_str().unwrap(), "--protocol", "pixel2mesh", "--json"]);
+        let v = json_of(&[
+            "eval-cloud",
+            path.to_str().unwrap(),
+            bunny.to_str().unwrap(),
+            "--protocol",
+            "pixel2mesh",
+            "--json",
+        ]);
         chamfers.push((f(&v["files"][0]["chamfer"]), f(&v["files"][0]["emd"])));
     }
-    let same = json_of(&["eval-cloud", bunny.to_str().unwrap(), bunny.to_str().unwrap(), "--protocol", "pixel2mesh", "--json"]);
+    let same = json_of(&[
+        "eval-cloud",
+        bunny.to_str().unwrap(),
+        bunny.to_str().unwrap(),
+        "--protocol",
+        "pixel2mesh",
+        "--json",
+    ]);
     assert_eq!(f(&same["files"][0]["chamfer"]), 0.0, "{same}");
     // More noise, larger distances; both well below the size of the bunny.
     assert!(chamfers[0].0 < chamfers[1].0 && chamfers[0].1 < chamfers[1].1, "{chamfers:?}");
@@ -238,7 +254,14 @@ fn real_mesh_and_cloud_against_noisy_copies() {
     let diag = (0..3).map(|k| (hi[k] - lo[k]).powi(2)).sum::<f64>().sqrt() as f32;
     let noisy_path = tmp.path().join("noisy.xyz");
     write_xyz(&noisy_path, &noisy(&points, 0.01 * diag));
-    let v = json_of(&["eval-cloud", noisy_path.to_str().unwrap(), cloud_path.to_str().unwrap(), "--protocol", "pix3d", "--json"]);
+    let v = json_of(&[
+        "eval-cloud",
+        noisy_path.to_str().unwrap(),
+        cloud_path.to_str().unwrap(),
+        "--protocol",
+        "pix3d",
+        "--json",
+    ]);
     let c = f(&v["files"][0]["chamfer"]);
     assert!(c > 0.0 && c < 0.2, "{v}");
 }

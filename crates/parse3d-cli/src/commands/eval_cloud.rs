@@ -103,7 +103,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         });
         println!("{out}");
     } else {
-        println!("protocol {} ({} points); chamfer {convention}; emd mean matched distance", protocol.name(), protocol.points());
+        println!(
+            "protocol {} ({} points); chamfer {convention}; emd mean matched distance",
+            protocol.name(),
+            protocol.points()
+        );
         println!("{:<40} {:>12} {:>12} {:>12} {:>12}", "file", "chamfer", "pred->gt", "gt->pred", "emd");
         let line = |name: &str, v: [f64; 4]| {
             println!("{name:<40} {:12.6e} {:12.6e} {:12.6e} {:12.6e}", v[0], v[1], v[2], v[3]);

@@ -99,7 +99,10 @@ impl FromStr for Protocol {
         match s {
             "pixel2mesh" => Ok(Self::Pixel2Mesh),
             "pix3d" => Ok(Self::Pix3d),
-            other => Err(CloudError::invalid("evaluation protocol", format!("expected 'pixel2mesh' or 'pix3d', found '{other}'"))),
+            other => Err(CloudError::invalid(
+                "evaluation protocol",
+                format!("expected 'pixel2mesh' or 'pix3d', found '{other}'"),
+            )),
         }
     }
 }
@@ -148,7 +151,15 @@ pub fn evaluate(pred: &[[f32; 3]], gt: &[[f32; 3]], protocol: Protocol, seed: u6
     let emd = emd_exact(&pred, &gt)?.mean_distance;
     let (pred_to_gt, gt_to_pred) =
         if protocol.squared_chamfer() { (c.a_to_b_squared, c.b_to_a_squared) } else { (c.a_to_b, c.b_to_a) };
-    Ok(CloudScores { protocol, points: n, chamfer: pred_to_gt + gt_to_pred, pred_to_gt, gt_to_pred, emd, icp_translation })
+    Ok(CloudScores {
+        protocol,
+        points: n,
+        chamfer: pred_to_gt + gt_to_pred,
+        pred_to_gt,
+        gt_to_pred,
+        emd,
+        icp_translation,
+    })
 }
 
 /// `pred` moved by the translation that translation-only ICP finds toward `gt`, with every point a

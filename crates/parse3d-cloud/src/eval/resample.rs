@@ -104,9 +104,7 @@ pub fn normalise_unit_box(what: &str, points: &[[f32; 3]]) -> Result<UnitBoxClou
     if side <= 0.0 {
         return Err(CloudError::degenerate(what, "all points coincide: the bounding box has no size to normalise"));
     }
-    let out: Vec<[f32; 3]> = points
-        .par_iter()
-        .map(|p| std::array::from_fn(|k| ((p[k] as f64 - centre[k]) / side) as f32))
-        .collect();
+    let out: Vec<[f32; 3]> =
+        points.par_iter().map(|p| std::array::from_fn(|k| ((p[k] as f64 - centre[k]) / side) as f32)).collect();
     Ok(UnitBoxCloud { points: out, centre, side })
 }

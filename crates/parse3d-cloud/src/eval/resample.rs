@@ -38,15 +38,28 @@ fn d2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
-/// Points per parallel task of farthest-point sampling: each pass updates and scans this many at once, so a
-/// cloud of a few thousand points runs on one thread without synchronisation.
-const FPS_CHUNK: usize = 16_384;
+/// Clouds up to this size are farthest-point sampled on the calling thread: a pass over them is far shorter than
+/// handing it to the thread pool and waiting for it, once per sample (seconds on a loaded machine).
+const FPS_SEQUENTIAL_MAX: usize = 1 << 18;
+/// Points per parallel task of farthest-point sampling above [`FPS_SEQUENTIAL_MAX`].
+const FPS_CHUNK: usize = 1 << 16;
 
 /// The farther of two `(index, squared distance)` candidates; ties to the lower index, so the order of the
 /// samples does not depend on the number of threads.
 #[inline]
 fn farther(a: (usize, f32), b: (usize, f32)) -> (usize, f32) {
     if b.1 > a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a }
+}
+
+/// Lowers each distance of `near` (of the points `pts`, the first at index `offset`) to the kept set by the new
+/// sample `q`, and returns the farthest of them.
+fn update_and_find_farthest(near: &mut [f32], pts: &[[f32; 3]], offset: usize, q: &[f32; 3]) -> (usize, f32) {
+    let mut best = (usize::MAX, f32::NEG_INFINITY);
+    for (i, (m, p)) in near.iter_mut().zip(pts).enumerate() {
+        *m = m.min(d2(p, q));
+        best = farther(best, (offset + i, *m));
+    }
+    best
 }
 
 /// The indices of `n < points.len()` farthest-point samples starting at `first`.
@@ -60,21 +73,17 @@ fn farthest_point_indices(points: &[[f32; 3]], n: usize, first: usize) -> Vec<us
             return kept;
         }
         let q = points[next];
-        // One pass: lower each point's distance to the kept set by the new sample, and find the farthest point.
-        next = nearest
-            .par_chunks_mut(FPS_CHUNK)
-            .zip(points.par_chunks(FPS_CHUNK))
-            .enumerate()
-            .map(|(c, (near, pts))| {
-                let mut best = (usize::MAX, f32::NEG_INFINITY);
-                for (i, (m, p)) in near.iter_mut().zip(pts).enumerate() {
-                    *m = m.min(d2(p, &q));
-                    best = farther(best, (c * FPS_CHUNK + i, *m));
-                }
-                best
-            })
-            .reduce(|| (usize::MAX, f32::NEG_INFINITY), farther)
-            .0;
+        next = if points.len() <= FPS_SEQUENTIAL_MAX {
+            update_and_find_farthest(&mut nearest, points, 0, &q).0
+        } else {
+            nearest
+                .par_chunks_mut(FPS_CHUNK)
+                .zip(points.par_chunks(FPS_CHUNK))
+                .enumerate()
+                .map(|(c, (near, pts))| update_and_find_farthest(near, pts, c * FPS_CHUNK, &q))
+                .reduce(|| (usize::MAX, f32::NEG_INFINITY), farther)
+                .0
+        };
     }
 }
 

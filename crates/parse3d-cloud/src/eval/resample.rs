@@ -64,6 +64,16 @@ fn update_and_find_farthest(near: &mut [f32], pts: &[[f32; 3]], offset: usize, q
 
 /// The indices of `n < points.len()` farthest-point samples starting at `first`.
 fn farthest_point_indices(points: &[[f32; 3]], n: usize, first: usize) -> Vec<usize> {
+    farthest_point_indices_with(points, n, first, FPS_SEQUENTIAL_MAX)
+}
+
+/// [`farthest_point_indices`] on the calling thread when `points.len() <= sequential_max`, else in parallel.
+pub(super) fn farthest_point_indices_with(
+    points: &[[f32; 3]],
+    n: usize,
+    first: usize,
+    sequential_max: usize,
+) -> Vec<usize> {
     let mut nearest = vec![f32::INFINITY; points.len()];
     let mut kept = Vec::with_capacity(n);
     let mut next = first;
@@ -73,7 +83,7 @@ fn farthest_point_indices(points: &[[f32; 3]], n: usize, first: usize) -> Vec<us
             return kept;
         }
         let q = points[next];
-        next = if points.len() <= FPS_SEQUENTIAL_MAX {
+        next = if points.len() <= sequential_max {
             update_and_find_farthest(&mut nearest, points, 0, &q).0
         } else {
             nearest

@@ -100,6 +100,15 @@ fn resampling_is_deterministic_and_spreads_points() {
 }
 
 #[test]
+fn parallel_and_sequential_farthest_point_sampling_agree() {
+    let dense = box_surface(150_000, 9);
+    let seq = resample::farthest_point_indices_with(&dense, 40, 17, usize::MAX);
+    let par = resample::farthest_point_indices_with(&dense, 40, 17, 0);
+    assert_eq!(seq, par);
+    assert_eq!(seq.len(), 40);
+}
+
+#[test]
 fn normalisation_puts_the_longest_side_on_unit_length() {
     let pts = [[1.0, 2.0, 3.0], [5.0, 3.0, 3.5]];
     let n = normalise_unit_box("c", &pts).unwrap();

@@ -2,6 +2,8 @@
 # Runs every check and test of parse3d: unused dependencies, formatting, clippy, rustdoc with warnings as errors, all Rust tests (unit, integration,
 # doc), then builds the release Python wheel (what `pip install ./python` builds), installs it into .venv and runs
 # pytest against it (with the Ray and Dask extras installed, so the distributed tests run). This is what CI runs.
+# With PARSE3D_FUZZ=1 it ends with a 20 s smoke run of every fuzz target (scripts/fuzz.sh; needs nightly and
+# cargo-fuzz; CI does not set it).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -29,3 +31,7 @@ if ! .venv/bin/python -c "import ray, dask, distributed, pandas, pyarrow" >/dev/
 fi
 echo "== pytest"
 (cd python/tests && ../../.venv/bin/python -m pytest -q)
+if [ "${PARSE3D_FUZZ:-}" = 1 ]; then
+  echo "== fuzz smoke run (PARSE3D_FUZZ=1; 20 s per target)"
+  scripts/fuzz.sh 20
+fi

@@ -8,7 +8,7 @@
 #   scripts/fuzz.sh [SECONDS] [--jobs N] [--targets a,b,...]
 #
 # SECONDS: per target (default 600). --jobs N: targets run at once (default 1). --targets: a subset (default all,
-# as `cargo fuzz list` gives them). Limits per input: -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=120 (seconds;
+# as `cargo fuzz list` gives them). Limits per input: -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=30 (seconds per input;
 # FUZZ_TIMEOUT). Runs at `nice -n 19` and builds at `nice -n 10` (FUZZ_NICE, FUZZ_BUILD_NICE), so a shared machine
 # stays usable; set CARGO_BUILD_JOBS to bound the build's parallelism. Seeds above SEED_MAX_BYTES (default 1 MiB)
 # are not copied.
@@ -35,7 +35,7 @@ done
 NICE="${FUZZ_NICE:-19}"
 BUILD_NICE="${FUZZ_BUILD_NICE:-10}"
 SEED_MAX_BYTES="${SEED_MAX_BYTES:-1048576}"
-TIMEOUT="${FUZZ_TIMEOUT:-120}"
+TIMEOUT="${FUZZ_TIMEOUT:-30}"
 
 if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
   echo "fuzz.sh: needs cargo-fuzz and the nightly toolchain:" >&2

@@ -62,7 +62,8 @@ impl Vocabulary {
             return u.arbitrary();
         }
         let n = u.int_in_range(0..=4)?;
-        let pairs: Vec<String> = (0..n).map(|_| Ok(format!("{}={}", self.name(u)?, self.name(u)?))).collect::<Result<_>>()?;
+        let pairs: Vec<String> =
+            (0..n).map(|_| Ok(format!("{}={}", self.name(u)?, self.name(u)?))).collect::<Result<_>>()?;
         Ok(pairs.join(","))
     }
 

@@ -3,11 +3,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// A folder of this fuzzing process, removed when the process ends normally.
+/// A temporary folder of this fuzzing process (statics are not dropped, so it stays in the system temp folder).
 fn scratch() -> &'static Path {
     static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
-    DIR.get_or_init(|| tempfile::Builder::new().prefix("parse3d-fuzz-").tempdir().expect("a temporary folder"))
-        .path()
+    DIR.get_or_init(|| tempfile::Builder::new().prefix("parse3d-fuzz-").tempdir().expect("a temporary folder")).path()
 }
 
 /// Writes `bytes` to `input.<ext>` in this process's scratch folder (for readers that only take a path) and

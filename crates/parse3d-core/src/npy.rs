@@ -64,8 +64,8 @@ pub fn parse_npy(bytes: &[u8], path: &Path) -> Result<NpyArray, CoreError> {
         return Err(bad("Fortran-ordered arrays are not supported; save with np.ascontiguousarray"));
     }
     let shape_s = field("shape").ok_or_else(|| bad("no 'shape'"))?;
-    let close = shape_s.find(')').ok_or_else(|| bad("malformed shape"))?;
-    let shape: Vec<usize> = shape_s[1..close]
+    let (dims, _) = shape_s.strip_prefix('(').and_then(|s| s.split_once(')')).ok_or_else(|| bad("malformed shape"))?;
+    let shape: Vec<usize> = dims
         .split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())

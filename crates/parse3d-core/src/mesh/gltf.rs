@@ -42,7 +42,7 @@ fn zup_from_gltf(p: [f32; 3]) -> [f32; 3] {
 pub fn read_gltf(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
     let bytes = read_bytes(path, FORMAT)?;
     let bad = |d: String| CoreError::format(path, FORMAT, d);
-    let gltf = ::gltf::Gltf::from_slice(&bytes).map_err(|e| bad(e.to_string()))?;
+    let gltf = parse_validated(&bytes).map_err(bad)?;
     let base = path.parent();
     let buffers = ::gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(|e| bad(e.to_string()))?;
     let doc = &gltf.document;
@@ -83,6 +83,28 @@ pub fn read_gltf(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
     mesh.normals = normals.filter(|n| !n.is_empty());
     mesh.uvs = uvs.filter(|n| !n.is_empty());
     finish_loaded(mesh, path, FORMAT, report)
+}
+
+/// Parses and validates a `.gltf`/`.glb` like `gltf::Gltf::from_slice`, first checking what the validation of
+/// gltf-json 1.4 indexes without a bounds check (a primitive's `POSITION` accessor), so that a malformed file
+/// is an error instead of a panic.
+fn parse_validated(bytes: &[u8]) -> Result<::gltf::Gltf, String> {
+    let raw = ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
+    let root = raw.document.into_json();
+    let positions = ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(a) = prim.attributes.get(&positions).filter(|a| a.value() >= root.accessors.len()) {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION refers to accessor {}, but the file has {} accessors",
+                    a.value(),
+                    root.accessors.len()
+                ));
+            }
+        }
+    }
+    let document = ::gltf::Document::from_json(root).map_err(|e| e.to_string())?;
+    Ok(::gltf::Gltf { document, blob: raw.blob })
 }
 
 struct Accumulator {

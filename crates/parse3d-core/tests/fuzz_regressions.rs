@@ -1,0 +1,29 @@
+//! Inputs found by the fuzz targets of `fuzz/` (cargo-fuzz), minimised, that once made a reader panic. Each
+//! must now be a typed format error naming the file. The files are in `tests/fuzz/`, named by what they hold.
+
+use std::path::PathBuf;
+
+use parse3d_core::CoreError;
+
+fn input(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz").join(name)
+}
+
+/// Target `npy`: a header whose `'shape':` value is `)...(),` sliced `shape[1..0]` and panicked.
+#[test]
+fn npy_shape_that_closes_before_it_opens_is_a_format_error() {
+    let path = input("npy-shape-closes-before-it-opens.npy");
+    let err = parse3d_core::npy::read_npy(&path).unwrap_err();
+    assert!(matches!(err, CoreError::Format { .. }), "{err}");
+    assert!(err.to_string().contains("malformed shape") && err.to_string().contains("npy-shape"), "{err}");
+}
+
+/// Target `gltf`: a primitive whose `POSITION` names a missing accessor panicked inside gltf-json 1.4's
+/// validation (it indexes the accessor list without a bounds check).
+#[test]
+fn gltf_position_accessor_out_of_range_is_a_format_error() {
+    let path = input("gltf-position-accessor-out-of-range.gltf");
+    let err = parse3d_core::mesh::load_mesh(&path).unwrap_err();
+    assert!(matches!(err, CoreError::Format { .. }), "{err}");
+    assert!(err.to_string().contains("POSITION refers to accessor 5"), "{err}");
+}

@@ -27,3 +27,13 @@ fn gltf_position_accessor_out_of_range_is_a_format_error() {
     assert!(matches!(err, CoreError::Format { .. }), "{err}");
     assert!(err.to_string().contains("POSITION refers to accessor 5"), "{err}");
 }
+
+/// Target `gltf`: a `.glb` header claiming a total length under its own 12 bytes overflowed a subtraction in
+/// gltf 1.4 (a panic wherever overflow checks are on, debug and test builds).
+#[test]
+fn glb_total_length_under_its_header_is_a_format_error() {
+    let path = input("glb-total-length-under-its-header.glb");
+    let err = parse3d_core::mesh::load_mesh(&path).unwrap_err();
+    assert!(matches!(err, CoreError::Format { .. }), "{err}");
+    assert!(err.to_string().contains("claims 0 bytes in all"), "{err}");
+}

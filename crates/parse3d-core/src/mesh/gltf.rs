@@ -85,10 +85,16 @@ pub fn read_gltf(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
     finish_loaded(mesh, path, FORMAT, report)
 }
 
-/// Parses and validates a `.gltf`/`.glb` like `gltf::Gltf::from_slice`, first checking what the validation of
-/// gltf-json 1.4 indexes without a bounds check (a primitive's `POSITION` accessor), so that a malformed file
-/// is an error instead of a panic.
+/// Parses and validates a `.gltf`/`.glb` like `gltf::Gltf::from_slice`, first checking what gltf 1.4 uses
+/// unchecked (a `.glb` total length under its 12-byte header, which it subtracts; a primitive's `POSITION`
+/// accessor, which its validation indexes), so that a malformed file is an error instead of a panic.
 fn parse_validated(bytes: &[u8]) -> Result<::gltf::Gltf, String> {
+    if let Some(&[a, b, c, d]) = bytes.strip_prefix(b"glTF").and_then(|rest| rest.get(4..8)) {
+        let length = u32::from_le_bytes([a, b, c, d]);
+        if length < 12 {
+            return Err(format!("the .glb header claims {length} bytes in all, less than the header's own 12"));
+        }
+    }
     let raw = ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
     let root = raw.document.into_json();
     let positions = ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);

@@ -8,10 +8,10 @@
 #   scripts/fuzz.sh [SECONDS] [--jobs N] [--targets a,b,...]
 #
 # SECONDS: per target (default 600). --jobs N: targets run at once (default 1). --targets: a subset (default all,
-# as `cargo fuzz list` gives them). Limits per input: -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=30 (seconds per input;
-# FUZZ_TIMEOUT). Runs at `nice -n 19` and builds at `nice -n 10` (FUZZ_NICE, FUZZ_BUILD_NICE), so a shared machine
-# stays usable; set CARGO_BUILD_JOBS to bound the build's parallelism. Seeds above SEED_MAX_BYTES (default 1 MiB)
-# are not copied.
+# as `cargo fuzz list` gives them). Limits per input: -rss_limit_mb=2048 -malloc_limit_mb=1024, -timeout=30 seconds
+# (FUZZ_TIMEOUT). Runs at `nice -n 19` and builds at `nice -n 10` (FUZZ_NICE, FUZZ_BUILD_NICE), so a shared machine
+# stays usable; set CARGO_BUILD_JOBS to bound the build's parallelism. Seeds above SEED_MAX_BYTES (default 256 KiB)
+# are not copied, and no input grows past it (-max_len).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT="$PWD"
@@ -26,7 +26,7 @@ while [ $# -gt 0 ]; do
     --jobs=*) JOBS="${1#--jobs=}"; shift ;;
     --targets) TARGETS="$2"; shift 2 ;;
     --targets=*) TARGETS="${1#--targets=}"; shift ;;
-    -h|--help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
     *[!0-9]*|"") echo "fuzz.sh: unknown argument '$1' (expected SECONDS, --jobs N or --targets a,b)" >&2; exit 2 ;;
     *) SECONDS_PER_TARGET="$1"; shift ;;
   esac
@@ -34,7 +34,7 @@ done
 [[ "$JOBS" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz.sh: --jobs needs a positive integer, got '$JOBS'" >&2; exit 2; }
 NICE="${FUZZ_NICE:-19}"
 BUILD_NICE="${FUZZ_BUILD_NICE:-10}"
-SEED_MAX_BYTES="${SEED_MAX_BYTES:-1048576}"
+SEED_MAX_BYTES="${SEED_MAX_BYTES:-262144}"
 TIMEOUT="${FUZZ_TIMEOUT:-30}"
 
 if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
@@ -116,7 +116,7 @@ run_one() {
   seed "$t"
   start="$(date +%s)"
   nice -n "$NICE" "$BIN/$t" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
-    -timeout="$TIMEOUT" -print_final_stats=1 -artifact_prefix="$art" "$ROOT/fuzz/corpus/$t" \
+    -timeout="$TIMEOUT" -max_len="$SEED_MAX_BYTES" -print_final_stats=1 -artifact_prefix="$art" "$ROOT/fuzz/corpus/$t" \
     >"$ROOT/fuzz/logs/$t.log" 2>&1 || rc=$?
   echo "$rc" >"$ROOT/fuzz/logs/$t.rc"
   echo $(( $(date +%s) - start )) >"$ROOT/fuzz/logs/$t.secs"

@@ -37,3 +37,13 @@ fn glb_total_length_under_its_header_is_a_format_error() {
     assert!(matches!(err, CoreError::Format { .. }), "{err}");
     assert!(err.to_string().contains("claims 0 bytes in all"), "{err}");
 }
+
+/// Target `gltf`: a `POSITION` accessor of `VEC4` floats tripped gltf 1.4's debug assertion that the item type
+/// (`[f32; 3]`) has the accessor's element size.
+#[test]
+fn glb_position_accessor_of_another_type_is_a_format_error() {
+    let path = input("glb-position-accessor-vec4.glb");
+    let err = parse3d_core::mesh::load_mesh(&path).unwrap_err();
+    assert!(matches!(err, CoreError::Format { .. }), "{err}");
+    assert!(err.to_string().contains("POSITION accessor 0 holds Vec4 F32, expected Vec3"), "{err}");
+}

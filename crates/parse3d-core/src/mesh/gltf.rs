@@ -18,6 +18,9 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Matrix4};
 
+use ::gltf::Semantic;
+use ::gltf::accessor::{DataType, Dimensions};
+
 use super::{LoadReport, TriMesh, finish_loaded, read_bytes};
 use crate::CoreError;
 
@@ -129,15 +132,37 @@ fn accessor_in_bounds(acc: &::gltf::Accessor, buffers: &[::gltf::buffer::Data]) 
     let elem = acc.size();
     let stride = view.stride().unwrap_or(elem);
     let count = acc.count();
-    let needed = if count == 0 { 0 } else { acc.offset() + (count - 1) * stride + elem };
-    if view.offset() + view.length() > data.len() || needed > view.length() {
+    let needed = match count.checked_sub(1) {
+        None => Some(0),
+        Some(last) => last.checked_mul(stride).and_then(|b| b.checked_add(acc.offset() + elem)),
+    };
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > data.len()) || needed.is_none_or(|n| n > view.length()) {
         return Err(format!(
-            "accessor {} needs {needed} bytes of a {}-byte buffer view (offset {}) in a {}-byte buffer",
+            "accessor {} needs {} bytes of a {}-byte buffer view (offset {}) in a {}-byte buffer",
             acc.index(),
+            needed.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string()),
             view.length(),
             view.offset(),
             data.len()
         ));
+    }
+    Ok(())
+}
+
+/// Checks the element type of an accessor parse3d reads: gltf 1.4 reads it as the type the attribute must have
+/// (glTF 2.0, "Meshes"), asserting the sizes match only in debug builds.
+fn accessor_kind(acc: &::gltf::Accessor, what: &str, dims: Dimensions, types: &[DataType]) -> Result<(), String> {
+    if acc.dimensions() != dims || !types.contains(&acc.data_type()) {
+        return Err(format!(
+            "{what} accessor {} holds {:?} {:?}, expected {dims:?} of {types:?}",
+            acc.index(),
+            acc.dimensions(),
+            acc.data_type()
+        ));
+    }
+    if acc.sparse().is_some_and(|sp| sp.count() == 0) {
+        return Err(format!("{what} accessor {} is sparse with no values", acc.index()));
     }
     Ok(())
 }
@@ -159,6 +184,17 @@ fn read_primitive(
     }
     if let Some(a) = prim.indices() {
         accessor_in_bounds(&a, buffers)?;
+        accessor_kind(&a, "indices", Dimensions::Scalar, &[DataType::U8, DataType::U16, DataType::U32])?;
+    }
+    for (semantic, a) in prim.attributes() {
+        match semantic {
+            Semantic::Positions => accessor_kind(&a, "POSITION", Dimensions::Vec3, &[DataType::F32])?,
+            Semantic::Normals => accessor_kind(&a, "NORMAL", Dimensions::Vec3, &[DataType::F32])?,
+            Semantic::TexCoords(0) => {
+                accessor_kind(&a, "TEXCOORD_0", Dimensions::Vec2, &[DataType::F32, DataType::U8, DataType::U16])?
+            }
+            _ => {}
+        }
     }
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let positions: Vec<[f32; 3]> = reader.read_positions().ok_or("no POSITION attribute")?.collect();

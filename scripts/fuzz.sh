@@ -5,13 +5,14 @@
 # coverage of the last libFuzzer stats line (cov: edges, ft: features) and the crashes. Exits 1 when a target
 # crashed (panic, abort, out-of-memory, timeout); the inputs are in fuzz/artifacts/<target>/, the logs in fuzz/logs/.
 #
-#   scripts/fuzz.sh [SECONDS] [--jobs N] [--targets a,b,...]
+#   scripts/fuzz.sh [SECONDS] [--jobs N] [--targets a,b,...] [--report]
 #
 # SECONDS: per target (default 600). --jobs N: targets run at once (default 1). --targets: a subset (default all,
-# as `cargo fuzz list` gives them). Limits per input: -rss_limit_mb=2048 -malloc_limit_mb=1024, -timeout=30 seconds
-# (FUZZ_TIMEOUT). Runs at `nice -n 19` and builds at `nice -n 10` (FUZZ_NICE, FUZZ_BUILD_NICE), so a shared machine
-# stays usable; set CARGO_BUILD_JOBS to bound the build's parallelism. Seeds above SEED_MAX_BYTES (default 256 KiB)
-# are not copied, and no input grows past it (-max_len).
+# as `cargo fuzz list` gives them). --report: only print the table of the last run's logs. Limits per input:
+# -rss_limit_mb=2048 -malloc_limit_mb=1024, -timeout=30 seconds (FUZZ_TIMEOUT). Runs at `nice -n 19` and builds at
+# `nice -n 10` (FUZZ_NICE, FUZZ_BUILD_NICE), so a shared machine stays usable; set CARGO_BUILD_JOBS to bound the
+# build's parallelism. Seeds above SEED_MAX_BYTES (default 256 KiB) are not copied, and no input grows past it
+# (-max_len). FUZZ_LOG_DIR: where the logs go (default fuzz/logs), e.g. for two runs at once.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT="$PWD"
@@ -20,13 +21,15 @@ DATA="$ROOT/../shared/data"
 SECONDS_PER_TARGET=600
 JOBS=1
 TARGETS=""
+REPORT=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --jobs) JOBS="$2"; shift 2 ;;
     --jobs=*) JOBS="${1#--jobs=}"; shift ;;
     --targets) TARGETS="$2"; shift 2 ;;
     --targets=*) TARGETS="${1#--targets=}"; shift ;;
-    -h|--help) sed -n '2,14p' "$0"; exit 0 ;;
+    --report) REPORT=1; shift ;;
+    -h|--help) sed -n '2,15p' "$0"; exit 0 ;;
     *[!0-9]*|"") echo "fuzz.sh: unknown argument '$1' (expected SECONDS, --jobs N or --targets a,b)" >&2; exit 2 ;;
     *) SECONDS_PER_TARGET="$1"; shift ;;
   esac
@@ -36,6 +39,9 @@ NICE="${FUZZ_NICE:-19}"
 BUILD_NICE="${FUZZ_BUILD_NICE:-10}"
 SEED_MAX_BYTES="${SEED_MAX_BYTES:-262144}"
 TIMEOUT="${FUZZ_TIMEOUT:-30}"
+LOGS="${FUZZ_LOG_DIR:-$ROOT/fuzz/logs}"
+BIN="$ROOT/fuzz/target/x86_64-unknown-linux-gnu/release"
+mkdir -p "$LOGS"
 
 if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
   echo "fuzz.sh: needs cargo-fuzz and the nightly toolchain:" >&2
@@ -44,10 +50,6 @@ if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
 fi
 [ -n "$TARGETS" ] || TARGETS="$(cargo +nightly fuzz list | paste -sd, -)"
 IFS=, read -r -a LIST <<<"$TARGETS"
-
-echo "== build (cargo +nightly fuzz build, release with debug assertions, AddressSanitizer)"
-CARGO_INCREMENTAL=0 nice -n "$BUILD_NICE" cargo +nightly fuzz build
-BIN="$ROOT/fuzz/target/x86_64-unknown-linux-gnu/release"
 
 # Files of ../shared/data that seed each target: `find` arguments below $DATA.
 shared_seeds() {
@@ -108,8 +110,6 @@ seed() {
   done < <(shared_seeds "$t")
 }
 
-mkdir -p "$ROOT/fuzz/logs"
-[ -d "$DATA" ] || echo "fuzz.sh: $DATA is absent; seeding from fuzz/seeds only"
 run_one() {
   local t="$1" art="$ROOT/fuzz/artifacts/$1/" rc=0 start
   mkdir -p "$art"
@@ -117,34 +117,40 @@ run_one() {
   start="$(date +%s)"
   nice -n "$NICE" "$BIN/$t" -max_total_time="$SECONDS_PER_TARGET" -rss_limit_mb=2048 -malloc_limit_mb=1024 \
     -timeout="$TIMEOUT" -max_len="$SEED_MAX_BYTES" -print_final_stats=1 -artifact_prefix="$art" "$ROOT/fuzz/corpus/$t" \
-    >"$ROOT/fuzz/logs/$t.log" 2>&1 || rc=$?
-  echo "$rc" >"$ROOT/fuzz/logs/$t.rc"
-  echo $(( $(date +%s) - start )) >"$ROOT/fuzz/logs/$t.secs"
+    >"$LOGS/$t.log" 2>&1 || rc=$?
+  echo "$rc" >"$LOGS/$t.rc"
+  echo $(( $(date +%s) - start )) >"$LOGS/$t.secs"
 }
 
-STARTED="$(date -u +%Y-%m-%dT%H:%M:%SZ)"
-START_S="$(date +%s)"
-echo "== fuzz ${#LIST[@]} targets, ${SECONDS_PER_TARGET} s each, $JOBS at a time (started $STARTED)"
-for t in "${LIST[@]}"; do
-  [ -x "$BIN/$t" ] || { echo "fuzz.sh: no target '$t' (cargo +nightly fuzz list)" >&2; exit 2; }
-  rm -f "$ROOT/fuzz/logs/$t.rc" "$ROOT/fuzz/logs/$t.secs"
-done
-for t in "${LIST[@]}"; do
-  while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
-  run_one "$t" &
-done
-wait
-WALL=$(( $(date +%s) - START_S ))
+if [ "$REPORT" = 0 ]; then
+  echo "== build (cargo +nightly fuzz build, release with debug assertions, AddressSanitizer)"
+  CARGO_INCREMENTAL=0 nice -n "$BUILD_NICE" cargo +nightly fuzz build
+  [ -d "$DATA" ] || echo "fuzz.sh: $DATA is absent; seeding from fuzz/seeds only"
+  STARTED="$(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  START_S="$(date +%s)"
+  echo "== fuzz ${#LIST[@]} targets, ${SECONDS_PER_TARGET} s each, $JOBS at a time (started $STARTED)"
+  for t in "${LIST[@]}"; do
+    [ -x "$BIN/$t" ] || { echo "fuzz.sh: no target '$t' (cargo +nightly fuzz list)" >&2; exit 2; }
+    rm -f "$LOGS/$t.rc" "$LOGS/$t.secs"
+  done
+  for t in "${LIST[@]}"; do
+    while [ "$(jobs -rp | wc -l)" -ge "$JOBS" ]; do wait -n || true; done
+    run_one "$t" &
+  done
+  wait
+  WALL=$(( $(date +%s) - START_S ))
+fi
 
-SUMMARY="$ROOT/fuzz/logs/summary.tsv"
+SUMMARY="$LOGS/summary.tsv"
 printf 'target\tseconds\texecutions\tcov\tft\tcorpus\tcrashes\n' >"$SUMMARY"
 FAILED=0
 printf '%-20s %8s %12s %8s %8s %8s %8s\n' target seconds executions cov ft corpus crashes
 for t in "${LIST[@]}"; do
-  log="$ROOT/fuzz/logs/$t.log"
-  rc="$(cat "$ROOT/fuzz/logs/$t.rc" 2>/dev/null || echo 1)"
+  log="$LOGS/$t.log"
+  if [ ! -f "$log" ]; then printf '%-20s no log in %s\n' "$t" "$LOGS"; FAILED=1; continue; fi
+  rc="$(cat "$LOGS/$t.rc" 2>/dev/null || echo 1)"
   execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)"
-  secs="$(cat "$ROOT/fuzz/logs/$t.secs" 2>/dev/null || echo '?')"
+  secs="$(cat "$LOGS/$t.secs" 2>/dev/null || echo '?')"
   stats="$(grep -E '^#[0-9]+' "$log" | grep ' cov: ' | tail -n 1 || true)"
   cov="$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$stats")"
   ft="$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$stats")"
@@ -158,5 +164,5 @@ for t in "${LIST[@]}"; do
     grep -m 3 -E "panicked at|ERROR: libFuzzer|ERROR: AddressSanitizer|==[0-9]+== ERROR" "$log" | sed 's/^/     /' || true
   fi
 done
-echo "== $(nproc) CPUs, ${WALL} s wall-clock, started $STARTED; summary in fuzz/logs/summary.tsv"
-[ "$FAILED" = 0 ] || { echo "fuzz.sh: a target crashed; reproduce with cargo +nightly fuzz run TARGET ARTIFACT" >&2; exit 1; }
+[ "$REPORT" = 1 ] || echo "== $(nproc) CPUs, ${WALL} s wall-clock, started $STARTED; summary in $SUMMARY"
+[ "$FAILED" = 0 ] || { echo "fuzz.sh: a target crashed (or left no log); reproduce with cargo +nightly fuzz run TARGET ARTIFACT" >&2; exit 1; }

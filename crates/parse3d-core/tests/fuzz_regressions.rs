@@ -47,3 +47,14 @@ fn glb_position_accessor_of_another_type_is_a_format_error() {
     assert!(matches!(err, CoreError::Format { .. }), "{err}");
     assert!(err.to_string().contains("POSITION accessor 0 holds Vec4 F32, expected Vec3"), "{err}");
 }
+
+/// Found while writing the `ply` target (the target's binary then hung on it for 60 s): an element without
+/// properties that claims 2⁶⁴ − 1 records made the reader count through them.
+#[test]
+fn ply_element_without_properties_does_not_hang() {
+    let path = input("ply-empty-element-of-2-64-records.ply");
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(parse3d_core::mesh::load_mesh(&path).map(|m| m.positions.len())));
+    let read = rx.recv_timeout(std::time::Duration::from_secs(20)).expect("read_ply still runs after 20 s");
+    assert_eq!(read.unwrap(), 1);
+}

@@ -213,6 +213,10 @@ pub fn read_ply(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
         if is_face && face_list.is_none() {
             return Err(bad("the face element has no vertex_indices list".into()));
         }
+        if el.props.is_empty() {
+            // No data to read, however many records the header claims (2^64 would take forever to count).
+            continue;
+        }
         let mut vals = [0.0f64; 8];
         for r in 0..el.count {
             let truncated = || bad(format!("truncated: {} record {r} of {} is cut off", el.name, el.count));

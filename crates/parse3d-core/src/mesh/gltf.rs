@@ -18,6 +18,9 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Matrix4};
 
+use ::gltf::Semantic;
+use ::gltf::accessor::{DataType, Dimensions};
+
 use super::{LoadReport, TriMesh, finish_loaded, read_bytes};
 use crate::CoreError;
 
@@ -42,7 +45,7 @@ fn zup_from_gltf(p: [f32; 3]) -> [f32; 3] {
 pub fn read_gltf(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
     let bytes = read_bytes(path, FORMAT)?;
     let bad = |d: String| CoreError::format(path, FORMAT, d);
-    let gltf = ::gltf::Gltf::from_slice(&bytes).map_err(|e| bad(e.to_string()))?;
+    let gltf = parse_validated(&bytes).map_err(bad)?;
     let base = path.parent();
     let buffers = ::gltf::import_buffers(&gltf.document, base, gltf.blob.clone()).map_err(|e| bad(e.to_string()))?;
     let doc = &gltf.document;
@@ -85,6 +88,34 @@ pub fn read_gltf(path: &Path) -> Result<(TriMesh, LoadReport), CoreError> {
     finish_loaded(mesh, path, FORMAT, report)
 }
 
+/// Parses and validates a `.gltf`/`.glb` like `gltf::Gltf::from_slice`, first checking what gltf 1.4 uses
+/// unchecked (a `.glb` total length under its 12-byte header, which it subtracts; a primitive's `POSITION`
+/// accessor, which its validation indexes), so that a malformed file is an error instead of a panic.
+fn parse_validated(bytes: &[u8]) -> Result<::gltf::Gltf, String> {
+    if let Some(&[a, b, c, d]) = bytes.strip_prefix(b"glTF").and_then(|rest| rest.get(4..8)) {
+        let length = u32::from_le_bytes([a, b, c, d]);
+        if length < 12 {
+            return Err(format!("the .glb header claims {length} bytes in all, less than the header's own 12"));
+        }
+    }
+    let raw = ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| e.to_string())?;
+    let root = raw.document.into_json();
+    let positions = ::gltf::json::validation::Checked::Valid(::gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            if let Some(a) = prim.attributes.get(&positions).filter(|a| a.value() >= root.accessors.len()) {
+                return Err(format!(
+                    "mesh {m} primitive {p}: POSITION refers to accessor {}, but the file has {} accessors",
+                    a.value(),
+                    root.accessors.len()
+                ));
+            }
+        }
+    }
+    let document = ::gltf::Document::from_json(root).map_err(|e| e.to_string())?;
+    Ok(::gltf::Gltf { document, blob: raw.blob })
+}
+
 struct Accumulator {
     mesh: TriMesh,
     normals: Option<Vec<[f32; 3]>>,
@@ -101,15 +132,37 @@ fn accessor_in_bounds(acc: &::gltf::Accessor, buffers: &[::gltf::buffer::Data]) 
     let elem = acc.size();
     let stride = view.stride().unwrap_or(elem);
     let count = acc.count();
-    let needed = if count == 0 { 0 } else { acc.offset() + (count - 1) * stride + elem };
-    if view.offset() + view.length() > data.len() || needed > view.length() {
+    let needed = match count.checked_sub(1) {
+        None => Some(0),
+        Some(last) => last.checked_mul(stride).and_then(|b| b.checked_add(acc.offset() + elem)),
+    };
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > data.len()) || needed.is_none_or(|n| n > view.length()) {
         return Err(format!(
-            "accessor {} needs {needed} bytes of a {}-byte buffer view (offset {}) in a {}-byte buffer",
+            "accessor {} needs {} bytes of a {}-byte buffer view (offset {}) in a {}-byte buffer",
             acc.index(),
+            needed.map_or_else(|| "more than 2^64".to_string(), |n| n.to_string()),
             view.length(),
             view.offset(),
             data.len()
         ));
+    }
+    Ok(())
+}
+
+/// Checks the element type of an accessor parse3d reads: gltf 1.4 reads it as the type the attribute must have
+/// (glTF 2.0, "Meshes"), asserting the sizes match only in debug builds.
+fn accessor_kind(acc: &::gltf::Accessor, what: &str, dims: Dimensions, types: &[DataType]) -> Result<(), String> {
+    if acc.dimensions() != dims || !types.contains(&acc.data_type()) {
+        return Err(format!(
+            "{what} accessor {} holds {:?} {:?}, expected {dims:?} of {types:?}",
+            acc.index(),
+            acc.dimensions(),
+            acc.data_type()
+        ));
+    }
+    if acc.sparse().is_some_and(|sp| sp.count() == 0) {
+        return Err(format!("{what} accessor {} is sparse with no values", acc.index()));
     }
     Ok(())
 }
@@ -131,6 +184,17 @@ fn read_primitive(
     }
     if let Some(a) = prim.indices() {
         accessor_in_bounds(&a, buffers)?;
+        accessor_kind(&a, "indices", Dimensions::Scalar, &[DataType::U8, DataType::U16, DataType::U32])?;
+    }
+    for (semantic, a) in prim.attributes() {
+        match semantic {
+            Semantic::Positions => accessor_kind(&a, "POSITION", Dimensions::Vec3, &[DataType::F32])?,
+            Semantic::Normals => accessor_kind(&a, "NORMAL", Dimensions::Vec3, &[DataType::F32])?,
+            Semantic::TexCoords(0) => {
+                accessor_kind(&a, "TEXCOORD_0", Dimensions::Vec2, &[DataType::F32, DataType::U8, DataType::U16])?
+            }
+            _ => {}
+        }
     }
     let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
     let positions: Vec<[f32; 3]> = reader.read_positions().ok_or("no POSITION attribute")?.collect();

@@ -220,11 +220,12 @@ class CachedRooms:
     exposure, contrast, gamma, white balance, saturation, blur, JPEG artefacts and noise."""
 
     def __init__(self, path: str, indices: Optional[Sequence[int]] = None, augment: bool = True,
-                 seed: int = 0) -> None:
+                 seed: int = 0, mixed: bool = True) -> None:
         data = np.load(path)
         self.images, self.bon, self.cor = data["images"], data["bon"], data["cor"]
         self.indices = np.arange(len(self.images)) if indices is None else np.asarray(indices)
         self.augment = augment
+        self.mixed = mixed
         self.rng = np.random.default_rng(seed)
 
     def __len__(self) -> int:
@@ -243,14 +244,15 @@ class CachedRooms:
             img, bon, cor = np.roll(img, shift, axis=1), np.roll(bon, shift * factor, 1), np.roll(cor, shift * factor, 1)
             if rng.random() < 0.5:
                 img, bon, cor = img[:, ::-1], bon[:, ::-1], cor[:, ::-1]
-            img = _photometric(img, rng)
+            img = _photometric(img, rng, self.mixed)
         x = torch.from_numpy(np.ascontiguousarray(img.transpose(2, 0, 1)))
         return x, torch.from_numpy(np.ascontiguousarray(bon)), torch.from_numpy(np.ascontiguousarray(cor))
 
 
-def _photometric(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """A random mix of camera-like changes of ``img`` (float ``H x W x 3`` in [0, 1]), each applied or not."""
-    if rng.random() < 0.3:
+def _photometric(img: np.ndarray, rng: np.random.Generator, mixed: bool = True) -> np.ndarray:
+    """A random mix of camera-like changes of ``img`` (float ``H x W x 3`` in [0, 1]), each applied or not; without
+    ``mixed`` only exposure, white balance, contrast, gamma and noise (the shipped model's augmentation)."""
+    if mixed and rng.random() < 0.3:
         # Blur: a 3-tap box along both axes (wrapping in width, as the panorama does).
         img = (np.roll(img, 1, axis=1) + img + np.roll(img, -1, axis=1)) / 3.0
         img = np.concatenate([img[:1], (img[:-2] + img[1:-1] + img[2:]) / 3.0, img[-1:]], axis=0)
@@ -258,10 +260,10 @@ def _photometric(img: np.ndarray, rng: np.random.Generator) -> np.ndarray:
     mean = img.mean()
     img = (img - mean) * rng.uniform(0.7, 1.3) + mean
     img = np.clip(img * gain, 0.0, 1.0) ** rng.uniform(0.7, 1.4)
-    if rng.random() < 0.4:
+    if mixed and rng.random() < 0.4:
         grey = img.mean(axis=2, keepdims=True)
         img = grey + (img - grey) * rng.uniform(0.5, 1.4)
-    if rng.random() < 0.3:
+    if mixed and rng.random() < 0.3:
         img = _jpeg((np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8), int(rng.integers(50, 95))) / 255.0
     if rng.random() < 0.5:
         img = img + rng.normal(0.0, rng.uniform(0.0, 0.03), size=img.shape)

@@ -79,6 +79,9 @@ def main(argv=None) -> None:
     ap.add_argument("out")
     ap.add_argument("--rooms", type=int, default=3600, help="synthetic rooms to render (seeds 0..N-1)")
     ap.add_argument("--max-tilt-deg", type=float, default=10.0)
+    ap.add_argument("--look", choices=("realistic", "basic"), default="realistic",
+                    help="the synthetic rooms' look: realistic (procedural furniture, doorways, finishes, camera "
+                         "effects, real-room wall counts, JPEG) or basic (boxes, 4-12 walls; the shipped model's data)")
     ap.add_argument("--minutes", type=float, default=100.0, help="wall-clock training budget")
     ap.add_argument("--batch", type=int, default=8)
     ap.add_argument("--lr", type=float, default=1e-3)
@@ -97,12 +100,13 @@ def main(argv=None) -> None:
     cache = os.path.join(args.out, "cache.npz")
     t0 = time.time()
     if not os.path.exists(cache):
-        skipped = build_cache(cache, range(args.rooms), max_tilt_deg=args.max_tilt_deg)
+        skipped = build_cache(cache, range(args.rooms), max_tilt_deg=args.max_tilt_deg,
+                              realistic=args.look == "realistic")
         print(f"rendered {args.rooms} rooms in {time.time() - t0:.0f} s ({skipped} skipped: alignment failed)")
     n = len(np.load(cache)["seeds"])
     perm = np.random.default_rng(0).permutation(n)
     n_val = max(1, int(n * args.val_fraction))
-    train_set = CachedRooms(cache, perm[n_val:], augment=True, seed=args.seed)
+    train_set = CachedRooms(cache, perm[n_val:], augment=True, seed=args.seed, mixed=args.look == "realistic")
     val_set = CachedRooms(cache, perm[:n_val], augment=False)
     train = DataLoader(train_set, batch_size=args.batch, shuffle=True, drop_last=True)
     val = DataLoader(val_set, batch_size=16)

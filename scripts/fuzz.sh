@@ -43,10 +43,13 @@ LOGS="${FUZZ_LOG_DIR:-$ROOT/fuzz/logs}"
 BIN="$ROOT/fuzz/target/x86_64-unknown-linux-gnu/release"
 mkdir -p "$LOGS"
 
-if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
-  echo "fuzz.sh: needs cargo-fuzz and the nightly toolchain:" >&2
-  echo "  rustup toolchain install nightly && cargo install --locked cargo-fuzz" >&2
+if ! cargo +nightly --version >/dev/null 2>&1; then
+  echo "fuzz.sh: needs the nightly toolchain (rustup toolchain install nightly)" >&2
   exit 2
+fi
+if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
+  echo "== installing cargo-fuzz (crates.io)"
+  nice -n "${FUZZ_BUILD_NICE:-10}" cargo install --locked --quiet cargo-fuzz
 fi
 [ -n "$TARGETS" ] || TARGETS="$(cargo +nightly fuzz list | paste -sd, -)"
 IFS=, read -r -a LIST <<<"$TARGETS"

@@ -48,7 +48,7 @@ if ! cargo +nightly --version >/dev/null 2>&1; then
   exit 2
 fi
 if ! cargo +nightly fuzz --version >/dev/null 2>&1; then
-  echo "== installing cargo-fuzz (crates.io)"
+  echo "== installing cargo-fuzz (cargo install)"
   nice -n "${FUZZ_BUILD_NICE:-10}" cargo install --locked --quiet cargo-fuzz
 fi
 [ -n "$TARGETS" ] || TARGETS="$(cargo +nightly fuzz list | paste -sd, -)"

@@ -17,6 +17,22 @@ impl std::error::Error for PartialFailure {}
 /// The exit status of a batch that partly failed.
 pub const PARTIAL_FAILURE: i32 = 3;
 
+/// The outcome of an evaluation of `total` prediction/ground-truth pairs of
+/// which `failed` could not be evaluated: `Ok` when none failed, a failure
+/// when all did, else a [`PartialFailure`].
+///
+/// # Errors
+/// As above.
+pub fn pairs_outcome(total: usize, failed: usize) -> anyhow::Result<()> {
+    if failed == total {
+        anyhow::bail!("none of the {failed} pairs could be evaluated");
+    }
+    if failed > 0 {
+        return Err(PartialFailure(format!("{failed} of {total} pairs could not be evaluated")).into());
+    }
+    Ok(())
+}
+
 /// A batch stopped by Ctrl-C after finishing the inputs in hand; the message says what was done. `main` prints
 /// it as the last line and exits with [`INTERRUPTED`].
 #[derive(Debug)]

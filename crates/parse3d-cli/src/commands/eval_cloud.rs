@@ -8,7 +8,7 @@ use parse3d_cloud::eval::files::{CLOUD_EXTENSIONS, load_eval_cloud, pair_by_key}
 use parse3d_cloud::eval::{CloudScores, Protocol, evaluate};
 use serde_json::json;
 
-use crate::exit::{PartialFailure, input_error, one_line};
+use crate::exit::{input_error, one_line, pairs_outcome};
 
 /// Arguments of `parse3d eval-cloud`.
 #[derive(clap::Args)]
@@ -119,12 +119,5 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             line(&format!("mean ({} files)", scored.len()), m);
         }
     }
-    let failed = pairing.pairs.len() - scored.len();
-    if scored.is_empty() {
-        bail!("none of the {failed} pairs could be evaluated");
-    }
-    if failed > 0 {
-        return Err(PartialFailure(format!("{failed} of {} pairs could not be evaluated", pairing.pairs.len())).into());
-    }
-    Ok(())
+    pairs_outcome(pairing.pairs.len(), pairing.pairs.len() - scored.len())
 }

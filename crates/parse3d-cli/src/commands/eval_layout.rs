@@ -12,7 +12,7 @@ use parse3d_layout::metrics::report::{MetricsReport, ReportScores, SummaryReport
 use rayon::prelude::*;
 use serde_json::json;
 
-use crate::exit::{PartialFailure, input_error};
+use crate::exit::{input_error, pairs_outcome};
 
 /// Arguments of `parse3d eval-layout`.
 #[derive(clap::Args)]
@@ -140,11 +140,5 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             println!("{}", line(&label, &SummaryReport::from(s).scores));
         }
     }
-    if failures == results.len() {
-        bail!("none of the {failures} pairs could be evaluated");
-    }
-    if failures > 0 {
-        return Err(PartialFailure(format!("{failures} of {} pairs could not be evaluated", results.len())).into());
-    }
-    Ok(())
+    pairs_outcome(results.len(), failures)
 }

@@ -8,7 +8,7 @@ use parse3d_cloud::eval::files::{file_key, keyed_files, pair_by_key};
 use parse3d_cloud::eval::silhouette::{MASK_THRESHOLD, SilhouetteIou, read_mask, silhouette_iou};
 use serde_json::json;
 
-use crate::exit::{PartialFailure, input_error, one_line};
+use crate::exit::{input_error, one_line, pairs_outcome};
 
 /// Arguments of `parse3d eval-silhouette`.
 #[derive(clap::Args)]
@@ -97,12 +97,5 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             println!("{:<40} {} {} {}", format!("mean ({} files)", scored.len()), pct(m[0]), pct(m[1]), pct(m[2]));
         }
     }
-    let failed = pairing.pairs.len() - scored.len();
-    if scored.is_empty() {
-        bail!("none of the {failed} pairs could be evaluated");
-    }
-    if failed > 0 {
-        return Err(PartialFailure(format!("{failed} of {} pairs could not be evaluated", pairing.pairs.len())).into());
-    }
-    Ok(())
+    pairs_outcome(pairing.pairs.len(), pairing.pairs.len() - scored.len())
 }

@@ -4,21 +4,11 @@
 // Helpers outside #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod fresh_copy;
 
-/// Runs a freshly copied program, retrying while the copy is still busy (ETXTBSY).
-fn output_of_fresh_copy(cmd: &mut Command) -> Output {
-    for _ in 0..200 {
-        match cmd.output() {
-            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy => {
-                std::thread::sleep(std::time::Duration::from_millis(20));
-            }
-            other => return other.unwrap(),
-        }
-    }
-    panic!("the copied program stayed busy for 4 s")
-}
+use fresh_copy::output_of_fresh_copy;
+use std::path::Path;
+use std::process::Command;
 
 #[test]
 fn a_copy_of_the_program_outside_the_checkout_runs_the_bundled_model() {

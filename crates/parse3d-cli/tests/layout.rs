@@ -4,8 +4,10 @@
 // Helpers outside #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod fresh_copy;
 mod runtime;
 
+use fresh_copy::output_of_fresh_copy;
 use runtime::have_runtime;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -339,21 +341,6 @@ fn unwritable_output_folder_fails_before_running() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(err.starts_with("parse3d: error:") && err.contains("output folder"), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-}
-
-/// Runs a program that was just copied into place. While the copy's write handle is open, a process that another
-/// test thread forks at that moment inherits it, and running the copy fails with "text file busy" until that child
-/// execs; so a busy copy is retried for up to a few seconds.
-fn output_of_fresh_copy(cmd: &mut Command) -> std::process::Output {
-    for _ in 0..200 {
-        match cmd.output() {
-            Err(e) if e.kind() == std::io::ErrorKind::ExecutableFileBusy => {
-                std::thread::sleep(std::time::Duration::from_millis(20));
-            }
-            other => return other.unwrap(),
-        }
-    }
-    panic!("the copied program stayed busy for 4 s")
 }
 
 #[test]

@@ -127,18 +127,9 @@ pub fn estimate_normals_with_tree(
 mod tests {
     use super::*;
     use parse3d_core::CoreError;
-    use rand::{Rng, SeedableRng};
 
     fn sphere(n: usize, r: f32, seed: u64) -> Vec<[f32; 3]> {
-        let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-        (0..n)
-            .map(|_| {
-                let z: f32 = rng.random_range(-1.0..1.0);
-                let t: f32 = rng.random_range(0.0..std::f32::consts::TAU);
-                let s = (1.0 - z * z).sqrt();
-                [r * s * t.cos(), r * s * t.sin(), r * z]
-            })
-            .collect()
+        parse3d_core::testdata::sphere_points(n, [0.0; 3], r, seed)
     }
 
     #[test]

@@ -13,6 +13,7 @@ pub mod image;
 pub mod io;
 pub mod mesh;
 pub mod npy;
+pub mod pairing;
 pub mod polygon;
 pub mod testdata;
 

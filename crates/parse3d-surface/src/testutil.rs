@@ -4,18 +4,7 @@ use rand::{Rng, SeedableRng};
 
 use crate::grid::{SparseGrid, pack, unpack};
 
-/// `n` points uniformly on the sphere of radius `r` about `c`.
-pub fn sphere(n: usize, c: [f32; 3], r: f32, seed: u64) -> Vec<[f32; 3]> {
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
-    (0..n)
-        .map(|_| {
-            let z: f32 = rng.random_range(-1.0..1.0);
-            let t: f32 = rng.random_range(0.0..std::f32::consts::TAU);
-            let s = (1.0 - z * z).sqrt();
-            [c[0] + r * s * t.cos(), c[1] + r * s * t.sin(), c[2] + r * z]
-        })
-        .collect()
-}
+pub use parse3d_core::testdata::sphere_points as sphere;
 
 /// Adds Gaussian noise of standard deviation `sigma` (Box–Muller) to every coordinate.
 pub fn jitter(points: &[[f32; 3]], sigma: f32, seed: u64) -> Vec<[f32; 3]> {

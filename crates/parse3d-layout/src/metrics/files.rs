@@ -1,11 +1,10 @@
 //! Evaluating corner files and folders: pairing predictions with ground
 //! truth by file stem, as HorizonNet's `prepare_gtdt_pairs` does.
 //!
-//! A file's key is its name up to the first `.`, so `pano_abc.txt`,
-//! `pano_abc.json`, `pano_abc.panoannotator.json` and
-//! `pano_abc.hohonet_pred.txt` all match key `pano_abc`. In a folder, only
-//! `.txt` and `.json` files are considered (not recursively); when two files
-//! of one folder share a key, the first in name order is used.
+//! The pairing is core's ([`parse3d_core::pairing`]): a file's key is its
+//! name up to the first `.`, so `pano_abc.txt`, `pano_abc.json`,
+//! `pano_abc.panoannotator.json` and `pano_abc.hohonet_pred.txt` all match
+//! key `pano_abc`. In a folder, only `.txt` and `.json` files are considered.
 //!
 //! [`pair_results`] also reads the output folders of `parse3d layout`
 //! (`DIR/<stem>/layout_level.json` or `layout.json`, [`ResultFrame`]).
@@ -20,82 +19,24 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use parse3d_core::CoreError;
+pub use parse3d_core::pairing::{Pairing, file_key};
+use parse3d_core::pairing::{keyed_files, pair_by_key, pair_keyed};
 
 use super::{LayoutMetrics, evaluate};
 use crate::LayoutError;
 use crate::formats::read_corners;
 
-/// The matching key of a file: its name up to the first `.`.
-pub fn file_key(path: &Path) -> String {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    name.split('.').next().unwrap_or_default().to_string()
-}
+/// The extensions of corner files in a folder: label_cor `.txt` and `.json` layouts.
+const CORNER_EXTENSIONS: [&str; 2] = ["txt", "json"];
 
-/// Predictions paired with ground truth.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Pairing {
-    /// `(key, prediction, ground truth)` in key order.
-    pub pairs: Vec<(String, PathBuf, PathBuf)>,
-    /// Ground-truth keys without a prediction.
-    pub missing_predictions: Vec<String>,
-    /// Prediction keys without ground truth.
-    pub unmatched_predictions: Vec<String>,
-}
-
-fn corner_files(dir: &Path) -> Result<BTreeMap<String, PathBuf>, LayoutError> {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(dir)
-        .map_err(|e| CoreError::io(dir, e))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.is_file()
-                && matches!(
-                    p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(),
-                    Some("txt" | "json")
-                )
-        })
-        .collect();
-    paths.sort();
-    let mut map = BTreeMap::new();
-    for p in paths {
-        map.entry(file_key(&p)).or_insert(p);
-    }
-    Ok(map)
-}
-
-/// Pairs `pred` with `gt`: two files make one pair (named by the
-/// ground truth's key); two folders are matched by [`file_key`]. A file
-/// and a folder are rejected.
+/// Pairs `pred` with `gt` ([`pair_by_key`] over corner files): two files make one pair (named by the ground
+/// truth's key); two folders are matched by [`file_key`]. A file and a folder are rejected.
 ///
 /// # Errors
 /// [`LayoutError::Core`] with [`CoreError::Io`] when a file is missing or a folder cannot be listed, and with
 /// [`CoreError::InvalidParameter`] when one path is a file and the other a folder.
 pub fn pair_files(pred: &Path, gt: &Path) -> Result<Pairing, LayoutError> {
-    match (pred.is_dir(), gt.is_dir()) {
-        (false, false) => {
-            for p in [pred, gt] {
-                std::fs::metadata(p).map_err(|e| CoreError::io(p, e))?;
-            }
-            Ok(Pairing { pairs: vec![(file_key(gt), pred.to_path_buf(), gt.to_path_buf())], ..Default::default() })
-        }
-        (true, true) => {
-            let dt = corner_files(pred)?;
-            let gtf = corner_files(gt)?;
-            let mut out = Pairing::default();
-            for (k, g) in &gtf {
-                match dt.get(k) {
-                    Some(d) => out.pairs.push((k.clone(), d.clone(), g.clone())),
-                    None => out.missing_predictions.push(k.clone()),
-                }
-            }
-            out.unmatched_predictions = dt.keys().filter(|k| !gtf.contains_key(*k)).cloned().collect();
-            Ok(out)
-        }
-        _ => Err(CoreError::invalid(
-            "prediction and ground-truth paths",
-            format!("must both be files or both folders: {} and {}", pred.display(), gt.display()),
-        )
-        .into()),
-    }
+    Ok(pair_by_key(pred, gt, &CORNER_EXTENSIONS)?)
 }
 
 /// Which layout file of a `parse3d layout` result folder is scored: the frame
@@ -182,16 +123,7 @@ pub fn pair_results(pred: &Path, gt: &Path, frame: ResultFrame) -> Result<Pairin
         return pair_files(pred, gt);
     }
     if gt.is_dir() {
-        let gtf = corner_files(gt)?;
-        let mut out = Pairing::default();
-        for (k, g) in &gtf {
-            match results.get(k) {
-                Some(d) => out.pairs.push((k.clone(), d.clone(), g.clone())),
-                None => out.missing_predictions.push(k.clone()),
-            }
-        }
-        out.unmatched_predictions = results.keys().filter(|k| !gtf.contains_key(*k)).cloned().collect();
-        return Ok(out);
+        return Ok(pair_keyed(&results, &keyed_files(gt, &CORNER_EXTENSIONS)?));
     }
     std::fs::metadata(gt).map_err(|e| CoreError::io(gt, e))?;
     let key = file_key(gt);

@@ -22,7 +22,9 @@ pub struct SmoothParams {
     /// The step `τ` in units of the squared mean edge length (> 0; default 0.3: five steps damp bumps of a
     /// few edges' wavelength, as a contoured surface has, and barely move longer ones).
     pub time_step: f64,
-    /// Relative residual at which each solve stops (> 0; default 1e-6).
+    /// Relative residual at which each solve stops (> 0; default 1e-4: on a noisy sphere the vertices end
+    /// within 1 % of an edge of a 1e-9 solve, `smooth::tests`; 1e-6 takes about 1.6× the conjugate-gradient
+    /// iterations).
     pub tolerance: f64,
     /// Conjugate-gradient iterations per solve at most (default 500).
     pub max_cg_iterations: usize,
@@ -33,7 +35,7 @@ pub struct SmoothParams {
 
 impl Default for SmoothParams {
     fn default() -> Self {
-        Self { iterations: 5, time_step: 0.3, tolerance: 1e-6, max_cg_iterations: 500, preserve_volume: true }
+        Self { iterations: 5, time_step: 0.3, tolerance: 1e-4, max_cg_iterations: 500, preserve_volume: true }
     }
 }
 
@@ -56,15 +58,24 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
     let edge = mean_edge_length(&x, &mesh.triangles);
     let tau = params.time_step * edge * edge;
     let volume = (params.preserve_volume && crate::clean::is_closed(mesh)).then(|| signed_volume(&x, &mesh.triangles));
+    // Each solve starts from the previous step's displacement: the flow changes slowly from step to step, so
+    // that start is already close (the first starts from rest).
+    let mut delta = vec![[0.0; 3]; x.len()];
+    let mut system = Cotangent::new(x.len(), &mesh.triangles);
     for _ in 0..params.iterations {
         // `(M + τK) Xⁿ⁺¹ = M Xⁿ` as `(M + τK) Δ = −τK Xⁿ`: the right side does not change when the mesh moves
         // (K annihilates translations), so neither does the solve's accuracy.
-        let (a, stiffness) = cotangent_system(&x, &mesh.triangles, tau);
+        system.update(&x, &mesh.triangles, tau);
+        let (stiffness, mass) = (&system.stiffness, &system.mass);
         let mut b = vec![[0.0; 3]; x.len()];
         stiffness.mul(&x, &mut b);
-        b.par_iter_mut().for_each(|v| *v = v.map(|c| -c));
-        let mut delta = vec![[0.0; 3]; x.len()];
-        let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &b, &mut delta, params.tolerance, params.max_cg_iterations);
+        b.iter_mut().for_each(|v| *v = v.map(|c| -c));
+        let diagonal: Vec<f64> = stiffness.diagonal().iter().zip(mass).map(|(k, m)| k + m).collect();
+        let apply = |u: &[[f64; 3]], v: &mut [[f64; 3]]| {
+            stiffness.mul(u, v);
+            v.iter_mut().zip(u).zip(mass).for_each(|((vi, ui), m)| *vi = [0, 1, 2].map(|d| vi[d] + m * ui[d]));
+        };
+        let s = pcg(apply, &diagonal, &b, &mut delta, params.tolerance, params.max_cg_iterations);
         if s.residual > 100.0 * params.tolerance {
             return Err(SurfaceError::NotConverged {
                 what: "curvature-flow step".into(),
@@ -114,43 +125,80 @@ fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
 /// Edge weights above this are clamped: slivers' cotangents would otherwise dominate the system.
 const MAX_WEIGHT: f64 = 10.0;
 
-/// `M + τ K` and `τ K` at positions `x`. Each edge's weight `½(cot α + cot β)` is clamped to
-/// `[0, MAX_WEIGHT]`, which keeps `K` positive semi-definite and well conditioned on contoured meshes. Unused
-/// vertices get a unit mass (they stay put).
-fn cotangent_system(x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) -> (Csr, Csr) {
-    let mut mass = vec![0.0f64; x.len()];
-    let mut edges: Vec<(u32, u32, f64)> = Vec::with_capacity(tris.len() * 3);
-    for t in tris {
-        let p = t.map(|i| x[i as usize]);
-        let area = 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])));
-        for &i in t {
-            mass[i as usize] += area / 3.0;
+/// The system of one implicit step at the current positions: `τ K` (values rewritten each step on a sparsity
+/// built once, since the triangles never change) and the lumped masses `M`. Each edge's weight
+/// `½(cot α + cot β)` is clamped to `[0, MAX_WEIGHT]`, which keeps `K` positive semi-definite and well
+/// conditioned on contoured meshes. Unused vertices get a unit mass (they stay put).
+struct Cotangent {
+    /// `τ K`.
+    stiffness: Csr,
+    /// The lumped vertex areas.
+    mass: Vec<f64>,
+    /// Per edge: its two vertices and the slots of `(i, j)` and `(j, i)` in `stiffness`.
+    edges: Vec<(u32, u32, usize, usize)>,
+    /// The slot of each diagonal entry.
+    diagonal: Vec<usize>,
+    /// Per triangle, the edge opposite each corner.
+    opposite: Vec<[u32; 3]>,
+    /// Per edge, the summed half cotangents (scratch).
+    weights: Vec<f64>,
+}
+
+impl Cotangent {
+    /// The sparsity of the `n`-vertex mesh `tris` (valid indices, as `TriMesh::validate` checks).
+    fn new(n: usize, tris: &[[u32; 3]]) -> Self {
+        let mut half: Vec<(u32, u32, usize)> = Vec::with_capacity(tris.len() * 3);
+        for (t, tri) in tris.iter().enumerate() {
+            for k in 0..3 {
+                let (i, j) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                half.push((i.min(j), i.max(j), 3 * t + k));
+            }
         }
-        for k in 0..3 {
-            let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
-            let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
-            let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
-            edges.push((i.min(j), i.max(j), 0.5 * dot(u, v) / c));
+        half.par_sort_unstable_by_key(|e| (e.0, e.1));
+        let mut opposite = vec![[0u32; 3]; tris.len()];
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        for &(i, j, slot) in &half {
+            if pairs.last() != Some(&(i, j)) {
+                pairs.push((i, j));
+            }
+            opposite[slot / 3][slot % 3] = (pairs.len() - 1) as u32;
+        }
+        let mut triplets: Vec<(u32, u32, f64)> = (0..n as u32).map(|i| (i, i, 0.0)).collect();
+        triplets.extend(pairs.iter().flat_map(|&(i, j)| [(i, j, 0.0), (j, i, 0.0)]));
+        let stiffness = Csr::from_triplets(n, triplets);
+        let slot = |r: u32, c: u32| stiffness.slot(r, c).unwrap_or_default();
+        let edges = pairs.iter().map(|&(i, j)| (i, j, slot(i, j), slot(j, i))).collect();
+        let diagonal = (0..n as u32).map(|i| slot(i, i)).collect();
+        Self { edges, diagonal, opposite, weights: vec![0.0; pairs.len()], mass: vec![0.0; n], stiffness }
+    }
+
+    /// Rewrites `τ K` and `M` for positions `x`.
+    fn update(&mut self, x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) {
+        self.mass.fill(0.0);
+        self.weights.fill(0.0);
+        for (t, opp) in tris.iter().zip(&self.opposite) {
+            let p = t.map(|i| x[i as usize]);
+            let area = 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+            for &i in t {
+                self.mass[i as usize] += area / 3.0;
+            }
+            for k in 0..3 {
+                let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
+                let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
+                self.weights[opp[k] as usize] += 0.5 * dot(u, v) / c;
+            }
+        }
+        self.mass.iter_mut().filter(|m| **m <= 0.0).for_each(|m| *m = 1.0);
+        let vals = self.stiffness.values_mut();
+        vals.fill(0.0);
+        for (&(i, j, ij, ji), w) in self.edges.iter().zip(&self.weights) {
+            let w = tau * w.clamp(0.0, MAX_WEIGHT);
+            vals[ij] = -w;
+            vals[ji] = -w;
+            vals[self.diagonal[i as usize]] += w;
+            vals[self.diagonal[j as usize]] += w;
         }
     }
-    edges.par_sort_unstable_by_key(|e| (e.0, e.1));
-    let mut triplets: Vec<(u32, u32, f64)> = Vec::with_capacity(edges.len() * 4 + x.len());
-    let mut k = 0;
-    while k < edges.len() {
-        let (i, j) = (edges[k].0, edges[k].1);
-        let mut w = 0.0;
-        while k < edges.len() && (edges[k].0, edges[k].1) == (i, j) {
-            w += edges[k].2;
-            k += 1;
-        }
-        let w = tau * w.clamp(0.0, MAX_WEIGHT);
-        triplets.extend([(i, j, -w), (j, i, -w), (i, i, w), (j, j, w)]);
-    }
-    let stiffness = Csr::from_triplets(x.len(), triplets.clone());
-    for (i, m) in mass.iter().enumerate() {
-        triplets.push((i as u32, i as u32, if *m > 0.0 { *m } else { 1.0 }));
-    }
-    (Csr::from_triplets(x.len(), triplets), stiffness)
 }
 
 #[cfg(test)]

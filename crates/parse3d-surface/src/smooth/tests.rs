@@ -62,3 +62,17 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_default_tolerance_moves_vertices_by_a_small_fraction_of_an_edge() {
+    let clean = sphere_mesh();
+    let x: Vec<[f64; 3]> = clean.positions.iter().map(|p| p.map(f64::from)).collect();
+    let edge = mean_edge_length(&x, &clean.triangles);
+    let noisy = TriMesh { positions: jitter(&clean.positions, 0.3 * edge as f32, 21), ..clean };
+    let loose = smooth_mesh(&noisy, &SmoothParams::default()).unwrap();
+    let tight =
+        smooth_mesh(&noisy, &SmoothParams { tolerance: 1e-9, max_cg_iterations: 5000, ..Default::default() }).unwrap();
+    let worst = loose.positions.iter().zip(&tight.positions).map(|(a, b)| dist(a.map(f64::from), b.map(f64::from)));
+    let worst = worst.fold(0.0, f64::max);
+    assert!(worst < 0.01 * edge, "default vs tight tolerance: {worst} apart, edge {edge}");
+}

@@ -96,6 +96,15 @@ pub enum SceneError {
         /// What was tried and what was found.
         detail: String,
     },
+    /// The region classifier failed or answered something other than one
+    /// probability per class plus non-object, or none of its classes is in
+    /// the library. Check the model (`parse3d inspect`) and the library's
+    /// class folders.
+    #[error("region classifier: {detail}")]
+    Classifier {
+        /// What went wrong.
+        detail: String,
+    },
 }
 
 impl SceneError {

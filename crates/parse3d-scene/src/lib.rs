@@ -3,7 +3,8 @@
 //! back-projection ([`rgbd`]), synthetic RGB-D scenes with ground truth
 //! ([`synth`]), normals of organised depth ([`depth_normals`]), the scene frame
 //! of an RGB-D frame ([`frame`]: gravity, Manhattan axes, floor), its layout
-//! plane proposals ([`layout_planes`]), CAD alignment ([`align`]), scene
+//! plane proposals ([`layout_planes`]), CAD alignment ([`align`]), the region
+//! classifier's crops and the Eq. 4.4 score ([`classify`]), scene
 //! composition ([`compose`]), object region proposals ([`proposals`]), the
 //! whole parse and its files ([`pipeline`]),
 //! and the evaluation of a parsed scene against ground truth with the seed's
@@ -13,6 +14,7 @@
 //! "Panorama (equirectangular) frame", "Meshes").
 
 pub mod align;
+pub mod classify;
 pub mod compose;
 pub mod depth_normals;
 pub mod error;

@@ -10,7 +10,8 @@ use parse3d_core::{CoreError, Image};
 use serde_json::{Value, json};
 
 use super::output::{explained_fraction, write_scene};
-use super::{SceneParams, StageTimes, parse_scene, read_regions, regions_from_labels};
+use super::{SceneParams, StageTimes, parse_scene_classified, read_regions, regions_from_labels};
+use crate::classify::RegionClassifier;
 use crate::SceneError;
 use crate::library::index::LibraryIndex;
 use crate::rgbd::{self, DepthEncoding};
@@ -81,7 +82,7 @@ impl FrameReport {
             "regions": self.regions,
             "explained_fraction": self.explained_fraction,
             "times_s": {"frame": t.frame_layout_s, "proposals": t.proposals_s, "align": t.align_s,
-                        "compose": t.compose_s},
+                        "compose": t.compose_s, "classify": t.classify_s},
         })
     }
 
@@ -107,6 +108,22 @@ pub fn parse_frame_files(
     params: &SceneParams,
     out: &Path,
 ) -> Result<FrameReport, SceneError> {
+    parse_frame_files_classified(files, depth, index, params, out, None)
+}
+
+/// [`parse_frame_files`] with an optional region classifier for Eq. 4.4
+/// (see [`parse_scene_classified`]).
+///
+/// # Errors
+/// As [`parse_frame_files`], and those of [`parse_scene_classified`].
+pub fn parse_frame_files_classified(
+    files: &FrameFiles,
+    depth: DepthSource,
+    index: &LibraryIndex<'_>,
+    params: &SceneParams,
+    out: &Path,
+    classifier: Option<&mut dyn RegionClassifier>,
+) -> Result<FrameReport, SceneError> {
     let camera = rgbd::read_camera(&files.camera)?;
     let size = (camera.view.camera.width, camera.view.camera.height);
     let color = rgbd::read_color(&files.color)?;
@@ -118,7 +135,7 @@ pub fn parse_frame_files(
         Some(path) => Some(regions_from_labels(&read_regions(path, size)?)),
         None => None,
     };
-    let parsed = parse_scene(&color, &depth, &camera, regions, index, params)?;
+    let parsed = parse_scene_classified(&color, &depth, &camera, regions, index, params, classifier)?;
     let (rendered, _) = write_scene(out, &parsed, index, &color)?;
     Ok(FrameReport {
         classes: parsed.chosen().map(|c| c.alignment.class.clone()).collect(),

@@ -16,7 +16,8 @@
 //! procedural model), `scale`, `world_from_model` (row-major 4x4 mapping the
 //! model file's own vertices to the world, scale included), and also
 //! `region` (the region id), `cost` (Eq. 4.1, with its terms), `score` (Eq.
-//! 4.4) and `yaw_deg`. The chosen layout is a box (one plane per
+//! 4.4), `p_class` and `p_background` (the classifier's `P(c|r)` and
+//! `P(b|r)`, null without one) and `yaw_deg`. The chosen layout is a box (one plane per
 //! direction), so its polygons are the box's faces.
 
 use std::path::{Path, PathBuf};
@@ -163,6 +164,8 @@ pub fn scene_json(parsed: &ParsedScene, index: &LibraryIndex<'_>, model_files: &
                 "region": parsed.regions.get(c.region).map(|r| r.id),
                 "cost": {"total": f.total, "depth": f.depth, "missing": f.missing, "occlusion": f.occlusion},
                 "score": c.score,
+                "p_class": c.p_class,
+                "p_background": parsed.posteriors.get(c.region).map(|p| p.background),
             })
         })
         .collect();

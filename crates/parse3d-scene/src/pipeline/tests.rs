@@ -3,6 +3,7 @@ use parse3d_core::{CoreError, Image};
 
 use super::output::{overlay, render_scene, write_scene};
 use super::*;
+use crate::classify::RegionClassifier;
 use crate::library::Library;
 use crate::synth::{SynthScene, SynthSceneParams, synth_scene};
 
@@ -193,4 +194,63 @@ fn bad_input_is_a_typed_error() {
     let wrong = Image::from_vec(10, 10, 3, vec![0u8; 300]).unwrap();
     let (_, instances) = render_scene(&parsed, &index).unwrap();
     assert!(matches!(overlay(&wrong, &instances), Err(SceneError::ImageSize { .. })));
+}
+
+/// A classifier that gives every region the same probabilities.
+struct Fixed(Vec<String>, Vec<f64>);
+
+impl RegionClassifier for Fixed {
+    fn classes(&self) -> &[String] {
+        &self.0
+    }
+    fn crop_size(&self) -> usize {
+        crate::classify::CROP_SIZE
+    }
+    fn classify(&mut self, _crop: &[f32]) -> Result<Vec<f64>, SceneError> {
+        Ok(self.1.clone())
+    }
+}
+
+#[test]
+fn a_classifier_restricts_the_classes_and_scores_by_eq_4_4() {
+    let scene = scene(5);
+    let lib = library(&scene);
+    let index = LibraryIndex::new(&lib).unwrap();
+    let regions = regions_from_labels(&scene.instances);
+    let names: Vec<String> = ["chair", "bed", "sofa", "table", "nonsense"].iter().map(|s| s.to_string()).collect();
+    let mut c = Fixed(names, vec![0.05, 0.5, 0.2, 0.1, 0.1, 0.05]);
+    let p = SceneParams::default();
+    let cam = camera(&scene, true);
+    let parsed =
+        parse_scene_classified(&scene.color, &scene.depth_m, &cam, Some(regions.clone()), &index, &p, Some(&mut c))
+            .unwrap();
+    assert_eq!(parsed.posteriors.len(), parsed.regions.len());
+    assert!(parsed.times.classify_s > 0.0 && parsed.times.classify_s <= parsed.times.align_s);
+    assert!(!parsed.candidates.is_empty());
+    for (k, cand) in parsed.candidates.iter().enumerate() {
+        // The three likeliest classes the library holds: bed, sofa, table ("nonsense" is no library class).
+        assert!(["bed", "sofa", "table"].contains(&cand.alignment.class.as_str()), "{}", cand.alignment.class);
+        let pc = [("bed", 0.5), ("sofa", 0.2), ("table", 0.1)]
+            .iter()
+            .find(|(n, _)| *n == cand.alignment.class)
+            .map(|x| x.1)
+            .unwrap();
+        assert_eq!(cand.p_class, Some(pc));
+        let n = parsed.regions[cand.region].pixels.len();
+        let e = crate::classify::candidate_score(cand.alignment.cost.total, n, pc, 0.05, &p.selection);
+        assert!((cand.score - e).abs() < 1e-9);
+        if let Some(next) = parsed.candidates.get(k + 1).filter(|n| n.region == cand.region) {
+            assert!(cand.score <= next.score);
+        }
+    }
+    // Without a classifier nothing is restricted and E = E_fit.
+    let plain = parse_scene(&scene.color, &scene.depth_m, &cam, Some(regions.clone()), &index, &p).unwrap();
+    assert!(plain.posteriors.is_empty());
+    assert!(plain.candidates.iter().all(|c| c.p_class.is_none() && c.score == c.alignment.cost.total));
+    // A classifier that knows none of the library's classes is an error.
+    let mut alien = Fixed(vec!["lamp".into()], vec![0.9, 0.1]);
+    assert!(matches!(
+        parse_scene_classified(&scene.color, &scene.depth_m, &cam, Some(regions), &index, &p, Some(&mut alien)),
+        Err(SceneError::Classifier { .. })
+    ));
 }

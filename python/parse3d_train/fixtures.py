@@ -133,6 +133,47 @@ LAYOUT_1D_META = {
 }
 
 
+REGION_CLASS_META = {"parse3d.contract": "region-class", "parse3d.classes": "chair,table,bed"}
+
+
+def region_class(metadata: Optional[Dict[str, str]] = None, classes: int = 3, broken: str = "") -> onnx.ModelProto:
+    """Contract ``region-class``: crop ``[1, 6, 64, 64]`` -> mean per channel -> linear -> logits ``[1, classes + 1]``.
+
+    ``broken="nan"`` takes the logarithm of a negative number (NaN logits at run time); ``broken="batch2"``
+    concatenates the logits with themselves (a ``[2, C + 1]`` output behind a symbolic batch declaration).
+    """
+    n = classes + 1
+    nodes = [
+        helper.make_node("ReduceMean", ["crop", "axes"], ["pooled"], keepdims=0),
+        helper.make_node("MatMul", ["pooled", "w"], ["mm"]),
+        helper.make_node("Add", ["mm", "b"], ["logits" if not broken else "raw"]),
+    ]
+    inits = [_const("axes", [2, 3]), _weights("w", [6, n], 31), _weights("b", [n], 32)]
+    if broken == "nan":
+        nodes += [helper.make_node("Sub", ["raw", "big"], ["neg"]), helper.make_node("Log", ["neg"], ["logits"])]
+        inits.append(numpy_helper.from_array(np.asarray([1000.0], dtype=np.float32), "big"))
+    elif broken == "batch2":
+        nodes.append(helper.make_node("Concat", ["raw", "raw"], ["logits"], axis=0))
+    inputs = [helper.make_tensor_value_info("crop", TensorProto.FLOAT, [1, 6, 64, 64])]
+    outputs = [helper.make_tensor_value_info("logits", TensorProto.FLOAT, ["batch" if broken else 1, n])]
+    return _model(nodes, inputs, outputs, inits, metadata, "region_class")
+
+
+def region_class_fixtures() -> Dict[str, onnx.ModelProto]:
+    """The ``region-class`` fixtures by file name."""
+    return {
+        # The reference model: three classes, contract and class names in metadata.
+        "region_class.onnx": region_class(metadata=REGION_CLASS_META),
+        # Four class names for three classes: refused at load, both counts named.
+        "region_class_wrong_classes.onnx": region_class(
+            metadata={**REGION_CLASS_META, "parse3d.classes": "chair,table,bed,sofa"}),
+        # Fits the contract as declared, but its logits are NaN at run time; declares a symbolic batch but gives
+        # [2, 4], which ONNX Runtime infers at load.
+        "region_class_nan.onnx": region_class(metadata=REGION_CLASS_META, broken="nan"),
+        "region_class_batch2.onnx": region_class(metadata=REGION_CLASS_META, broken="batch2"),
+    }
+
+
 def fixtures() -> Dict[str, onnx.ModelProto]:
     """Every fixture by file name."""
     return {
@@ -153,6 +194,7 @@ def fixtures() -> Dict[str, onnx.ModelProto]:
         "perspective.onnx": layout_perspective(
             metadata={"parse3d.contract": "layout-perspective", "parse3d.corner_output": "probabilities"}
         ),
+        **region_class_fixtures(),
     }
 
 
@@ -169,7 +211,7 @@ def write(out_dir: str) -> List[str]:
     except ImportError:
         print("onnxruntime not installed: expected outputs not written", file=sys.stderr)
         return written
-    for name in ["layout1d.onnx", "layout2d.onnx"]:
+    for name in ["layout1d.onnx", "layout2d.onnx", "region_class.onnx"]:
         path = os.path.join(out_dir, name)
         sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
         inp = sess.get_inputs()[0]

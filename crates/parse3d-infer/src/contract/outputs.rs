@@ -90,7 +90,7 @@ pub fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
 }
 
-fn softmax_rows(data: &mut [f32], n: usize) {
+pub(crate) fn softmax_rows(data: &mut [f32], n: usize) {
     for row in data.chunks_mut(n.max(1)) {
         let m = row.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut s = 0.0;

@@ -6,7 +6,8 @@
 #   benches/scene_eval.sh [FIRST_SEED] [COUNT] [WORK_DIR]     (defaults: 9700 50 /tmp/parse3d-scene-eval)
 #
 # PARSE3D names the binary (default: target/release/parse3d, built if missing); REGIONS=auto uses the automatic
-# region proposals instead of the GT instance masks.
+# region proposals instead of the GT instance masks; MODEL=CLASSIFIER.onnx passes `--model` (Eq. 4.4 with a region
+# classifier, e.g. assets/models/region-class.onnx).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 first=${1:-9700}
@@ -30,7 +31,9 @@ for dir in "$work"/gt/*/; do
   done
   regions=(--regions instances)
   [ "${REGIONS:-gt}" = auto ] && regions=()
-  "$bin" scene "$dir" "${regions[@]}" --library "$lib" --library-units m -o "$work/pred" \
+  model=()
+  [ -n "${MODEL:-}" ] && model=(--model "$MODEL")
+  "$bin" scene "$dir" "${regions[@]}" "${model[@]}" --library "$lib" --library-units m -o "$work/pred" \
     | tee -a "$work/scene.log"
 done
 end=$(date +%s.%N)

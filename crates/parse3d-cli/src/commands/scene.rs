@@ -14,7 +14,11 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 use parse3d_scene::library::index::LibraryIndex;
 use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, UpAxis};
-use parse3d_scene::pipeline::{DepthSource, FrameFiles, SceneParams, parse_frame_files};
+use parse3d_infer::contract::region_class::{self, RegionClassModel};
+use parse3d_infer::session::SessionOptions;
+use parse3d_scene::SceneError;
+use parse3d_scene::classify::{self, RegionClassifier};
+use parse3d_scene::pipeline::{DepthSource, FrameFiles, SceneParams, parse_frame_files_classified};
 use parse3d_scene::rgbd::DepthEncoding;
 
 use crate::exit::{PartialFailure, one_line};
@@ -47,6 +51,10 @@ pub struct Args {
     /// The library files' units: `m` keeps each model's own size; `any` scales it to the region.
     #[arg(long, value_parser = ["m", "any"], default_value = "any")]
     pub library_units: String,
+    /// A region classifier (ONNX, contract `region-class`, e.g. assets/models/region-class.onnx): candidates
+    /// come from its most probable classes and are ranked by Eq. 4.4. Without: E = E_fit, every class.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
     /// The output folder (with several frames: a folder of <name>/ folders).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -73,6 +81,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let library = read_library(&args)?;
     let index = LibraryIndex::new(&library)?;
     let params = SceneParams::default();
+    let mut classifier = match &args.model {
+        Some(path) => Some(OnnxClassifier(
+            RegionClassModel::load(path, &SessionOptions::default())
+                .with_context(|| format!("region classifier {}", path.display()))?,
+        )),
+        None => None,
+    };
     let single = frames.len() == 1 && args.depth.as_ref().is_some_and(|d| d.is_file());
     let bar = if frames.len() > 1 { ProgressBar::new(frames.len() as u64) } else { ProgressBar::hidden() };
     bar.set_style(
@@ -84,7 +99,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut records = Vec::new();
     for f in &frames {
         let out = if single { args.output.clone() } else { args.output.join(&f.name) };
-        match one_frame(f, depth, &index, &params, &out) {
+        let c = classifier.as_mut().map(|c| c as &mut dyn RegionClassifier);
+        match one_frame(f, depth, &index, &params, &out, c) {
             Ok((line, record)) => {
                 if args.json {
                     records.push(record);
@@ -132,8 +148,9 @@ fn one_frame(
     index: &LibraryIndex<'_>,
     params: &SceneParams,
     out: &Path,
+    classifier: Option<&mut dyn RegionClassifier>,
 ) -> anyhow::Result<(String, serde_json::Value)> {
-    let report = parse_frame_files(&f.files, depth, index, params, out)?;
+    let report = parse_frame_files_classified(&f.files, depth, index, params, out, classifier)?;
     let t = report.times;
     let line = format!(
         "{}: {} objects ({}), {} of {} regions aligned, {:.1} % of the valid depth explained within 10 %, \
@@ -260,5 +277,26 @@ fn paired(colors: &[PathBuf], others: &[PathBuf], what: &str) -> anyhow::Result<
             colors.len(),
             others.len()
         ),
+    }
+}
+
+// The crop parse3d-scene builds is the one the contract takes.
+const _: () = assert!(region_class::CROP_SIZE == classify::CROP_SIZE && region_class::CHANNELS == classify::CROP_CHANNELS);
+
+/// A `region-class` ONNX model as the scene pipeline's region classifier.
+struct OnnxClassifier(RegionClassModel);
+
+impl RegionClassifier for OnnxClassifier {
+    fn classes(&self) -> &[String] {
+        self.0.classes()
+    }
+
+    fn crop_size(&self) -> usize {
+        region_class::CROP_SIZE
+    }
+
+    fn classify(&mut self, crop: &[f32]) -> Result<Vec<f64>, SceneError> {
+        let p = self.0.probabilities(crop).map_err(|e| SceneError::Classifier { detail: e.to_string() })?;
+        Ok(p.into_iter().map(f64::from).collect())
     }
 }

@@ -12,12 +12,12 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use parse3d_scene::library::index::LibraryIndex;
-use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, UpAxis};
 use parse3d_infer::contract::region_class::{self, RegionClassModel};
 use parse3d_infer::session::SessionOptions;
 use parse3d_scene::SceneError;
 use parse3d_scene::classify::{self, RegionClassifier};
+use parse3d_scene::library::index::LibraryIndex;
+use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, UpAxis};
 use parse3d_scene::pipeline::{DepthSource, FrameFiles, SceneParams, parse_frame_files_classified};
 use parse3d_scene::rgbd::DepthEncoding;
 
@@ -281,7 +281,8 @@ fn paired(colors: &[PathBuf], others: &[PathBuf], what: &str) -> anyhow::Result<
 }
 
 // The crop parse3d-scene builds is the one the contract takes.
-const _: () = assert!(region_class::CROP_SIZE == classify::CROP_SIZE && region_class::CHANNELS == classify::CROP_CHANNELS);
+const _: () =
+    assert!(region_class::CROP_SIZE == classify::CROP_SIZE && region_class::CHANNELS == classify::CROP_CHANNELS);
 
 /// A `region-class` ONNX model as the scene pipeline's region classifier.
 struct OnnxClassifier(RegionClassModel);

@@ -94,10 +94,7 @@ fn bad_crop_inputs_are_errors() {
     assert!(region_crop(&color, &depth, &camera, &pose, &[1200], 8).is_err());
     assert!(region_crop(&color, &depth, &camera, &pose, &[3], 0).is_err());
     let small = Image::<f32>::new(20, 30, 1);
-    assert!(matches!(
-        region_crop(&color, &small, &camera, &pose, &[3], 8),
-        Err(SceneError::ImageSize { .. })
-    ));
+    assert!(matches!(region_crop(&color, &small, &camera, &pose, &[3], 8), Err(SceneError::ImageSize { .. })));
 }
 
 #[test]

@@ -11,8 +11,8 @@ use serde_json::{Value, json};
 
 use super::output::{explained_fraction, write_scene};
 use super::{SceneParams, StageTimes, parse_scene_classified, read_regions, regions_from_labels};
-use crate::classify::RegionClassifier;
 use crate::SceneError;
+use crate::classify::RegionClassifier;
 use crate::library::index::LibraryIndex;
 use crate::rgbd::{self, DepthEncoding};
 

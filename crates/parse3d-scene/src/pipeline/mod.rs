@@ -39,8 +39,9 @@ use parse3d_core::Image;
 
 use crate::SceneError;
 use crate::align::{AlignParams, Alignment, CropParams, Region, align_region};
-use crate::classify::{RegionClassifier, RegionPosterior, SelectionParams, candidate_score, classify_region,
-    plausible_classes};
+use crate::classify::{
+    RegionClassifier, RegionPosterior, SelectionParams, candidate_score, classify_region, plausible_classes,
+};
 
 use crate::compose::{ComposeInput, ComposeParams, Composition, ObjectCandidate, compose};
 use crate::error::check_image_size;
@@ -296,10 +297,7 @@ impl RegionContext<'_, '_> {
             let plausible = plausible_classes(c.classes(), &p, &library, self.params.selection.top_classes);
             if plausible.is_empty() {
                 return Err(SceneError::Classifier {
-                    detail: format!(
-                        "none of its classes ({}) is a class of the library",
-                        c.classes().join(", ")
-                    ),
+                    detail: format!("none of its classes ({}) is a class of the library", c.classes().join(", ")),
                 });
             }
             entries.retain(|&e| plausible.iter().any(|(name, _)| *name == self.index.model(e).class));

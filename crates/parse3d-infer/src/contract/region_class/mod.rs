@@ -120,7 +120,8 @@ pub fn check(info: &ModelInfo) -> Result<RegionClassBinding, InferError> {
         None => Default::default(),
     };
     let input = pick(info, &info.inputs, info.metadata.get(meta::INPUT).map(String::as_str), "crop", "input")?;
-    let output = pick(info, &info.outputs, declared_outputs.get(OUTPUT_ROLE).map(String::as_str), OUTPUT_ROLE, "output")?;
+    let output =
+        pick(info, &info.outputs, declared_outputs.get(OUTPUT_ROLE).map(String::as_str), OUTPUT_ROLE, "output")?;
     for (t, role) in [(input, "input"), (output, "output")] {
         if t.dtype != "float32" {
             return Err(mismatch(info, format!("{role} {:?}: expected float32, found {}", t.name, t.dtype)));
@@ -201,7 +202,8 @@ impl RegionClassModel {
             output: name.clone(),
             detail,
         };
-        let t = out.into_iter().find(|t| t.name == *name).ok_or_else(|| bad("missing from the run's outputs".into()))?;
+        let t =
+            out.into_iter().find(|t| t.name == *name).ok_or_else(|| bad("missing from the run's outputs".into()))?;
         let n = self.binding.classes.len() + 1;
         if t.shape != [1, n] {
             return Err(bad(format!("expected shape [1, {n}] (classes and non-object), found {:?}", t.shape)));

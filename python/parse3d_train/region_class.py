@@ -68,11 +68,11 @@ def crop_box(mask: np.ndarray) -> Tuple[float, float, float]:
     return (x0 + x1) / 2.0 - side / 2.0, (y0 + y1) / 2.0 - side / 2.0, side
 
 
-def crop(rgb: np.ndarray, depth_m: np.ndarray, height: np.ndarray, mask: np.ndarray) -> np.ndarray:
-    """The contract's ``[6, SIZE, SIZE]`` crop of one region (module docs)."""
+def crop(rgb: np.ndarray, depth_m: np.ndarray, height: np.ndarray, mask: np.ndarray, size: int = SIZE) -> np.ndarray:
+    """The contract's ``[6, size, size]`` crop of one region (module docs)."""
     ox, oy, side = crop_box(mask)
     h, w = mask.shape
-    t = (np.arange(SIZE, dtype=np.float64) + 0.5) * (side / SIZE)
+    t = (np.arange(size, dtype=np.float64) + 0.5) * (side / size)
     px = np.floor(ox + t).astype(np.int64)
     py = np.floor(oy + t).astype(np.int64)
     inside = ((py >= 0) & (py < h))[:, None] & ((px >= 0) & (px < w))[None, :]
@@ -80,7 +80,7 @@ def crop(rgb: np.ndarray, depth_m: np.ndarray, height: np.ndarray, mask: np.ndar
     xx = np.clip(px, 0, w - 1)[None, :]
     d = depth_m[yy, xx]
     valid = d > 0
-    out = np.zeros((CHANNELS, SIZE, SIZE), dtype=np.float32)
+    out = np.zeros((CHANNELS, size, size), dtype=np.float32)
     for c in range(3):
         out[c] = rgb[yy, xx, c] / np.float32(255.0)
     out[3] = np.where(valid, d / np.float32(DEPTH_SCALE), 0.0)
@@ -88,6 +88,24 @@ def crop(rgb: np.ndarray, depth_m: np.ndarray, height: np.ndarray, mask: np.ndar
     out[5] = mask[yy, xx].astype(np.float32)
     out *= inside[None].astype(np.float32)
     return out
+
+
+def write_crop_fixture(path: str) -> None:
+    """Writes the crop of a fixed small frame (``parse3d-scene``'s test compares its own crop with it).
+
+    A 40 x 30 frame, camera ``fx = fy = 50``, ``cx = 19.5``, ``cy = 14.5``, level at 1.5 m looking along +y; colour
+    ``(x, 2y, 7)``, depth ``1 + x / 40`` m, missing in column 5; the region is columns 3-14 of rows 8-23, 16 x 16.
+    """
+    h, w = 30, 40
+    yy, xx = np.mgrid[0:h, 0:w]
+    rgb = np.stack([xx, 2 * yy, np.full_like(xx, 7)], axis=-1).astype(np.uint8)
+    depth = (1.0 + xx / 40.0).astype(np.float32)
+    depth[:, 5] = 0.0
+    camera = {"fx": 50.0, "fy": 50.0, "cx": 19.5, "cy": 14.5,
+              "world_from_camera": [[1, 0, 0, 0], [0, 0, 1, 0], [0, -1, 0, 1.5], [0, 0, 0, 1]]}
+    mask = np.zeros((h, w), dtype=bool)
+    mask[8:24, 3:15] = True
+    np.save(path, crop(rgb, depth, height_map(depth, camera), mask, size=16))
 
 
 def _read_png(path: str) -> np.ndarray:

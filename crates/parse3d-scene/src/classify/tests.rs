@@ -151,3 +151,28 @@ fn classifier_answers_are_checked() {
         ));
     }
 }
+
+#[test]
+fn the_crop_equals_the_training_scripts() {
+    // `python/parse3d_train/region_class.py`'s `write_crop_fixture` wrote this crop of the frame below.
+    let expected = parse3d_core::npy::read_npy(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/classify/python_crop.npy"),
+    )
+    .unwrap();
+    assert_eq!(expected.shape, [CROP_CHANNELS, 16, 16]);
+    let (w, h) = (40, 30);
+    let camera = Pinhole::new(50.0, 50.0, 19.5, 14.5, w, h).unwrap();
+    let mut color = Vec::with_capacity(w * h * 3);
+    let mut depth = Vec::with_capacity(w * h);
+    for y in 0..h {
+        for x in 0..w {
+            color.extend([x as u8, (2 * y) as u8, 7]);
+            depth.push(if x == 5 { 0.0 } else { 1.0 + x as f32 / 40.0 });
+        }
+    }
+    let color = Image::from_vec(w, h, 3, color).unwrap();
+    let depth = Image::from_vec(w, h, 1, depth).unwrap();
+    let crop = region_crop(&color, &depth, &camera, &level_pose(), &rect(3, 15, 8, 24, w), 16).unwrap();
+    let d = crop.iter().zip(&expected.data).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(d < 1e-5, "max |diff| = {d}");
+}

@@ -84,7 +84,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut classifier = match &args.model {
         Some(path) => Some(OnnxClassifier(
             RegionClassModel::load(path, &SessionOptions::default())
-                .with_context(|| format!("region classifier {}", path.display()))?,
+                .context("--model: loading the region classifier")?,
         )),
         None => None,
     };

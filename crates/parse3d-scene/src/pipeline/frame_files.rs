@@ -100,7 +100,7 @@ impl FrameReport {
 /// Those of the readers ([`rgbd::read_camera`], [`rgbd::read_color`],
 /// [`rgbd::read_depth`], [`read_regions`]): [`SceneError::DepthFile`] names a
 /// depth file that is not what `depth` says, [`SceneError::Core`] an
-/// unreadable file; those of [`parse_scene`] and [`write_scene`].
+/// unreadable file; those of [`parse_scene`](super::parse_scene) and [`write_scene`].
 pub fn parse_frame_files(
     files: &FrameFiles,
     depth: DepthSource,

@@ -10,7 +10,9 @@ and ``onnx``), which parse3d itself never does. Modules:
 - :mod:`parse3d_train.evaluate`: accuracy of a model by ``parse3d eval-layout`` (synthetic and real panoramas);
 - :mod:`parse3d_train.standin`: stand-ins with the I/O of HorizonNet's and LayoutNet's own exports;
 - :mod:`parse3d_train.check_foreign`: those stand-ins through parse3d, compared with PyTorch;
+- :mod:`parse3d_train.region_class`: the scene parser's region classifier (contract ``region-class``): crops of
+  synthetic scenes, training, export (``python -m parse3d_train.region_class``);
 - :mod:`parse3d_train.fixtures`: the tiny test models of ``crates/parse3d-infer/tests/fixtures`` (needs only ``onnx``).
 """
 
-__all__ = ["check_foreign", "dataset", "evaluate", "export", "fixtures", "model", "standin", "train"]
+__all__ = ["check_foreign", "dataset", "evaluate", "export", "fixtures", "model", "region_class", "standin", "train"]

@@ -3,8 +3,8 @@
 //! candidate score `E = w_f·E_fit + w_c·log P(c|r) + w_b·log P(b|r)`.
 //!
 //! This module is pure geometry and arithmetic: the network itself runs in
-//! `parse3d-infer` (`parse3d_infer::region_class`), which implements
-//! [`RegionClassifier`] through the CLI or the Python binding, so this crate
+//! `parse3d-infer` (`parse3d_infer::contract::region_class`), wrapped as a
+//! [`RegionClassifier`] by the CLI (`parse3d scene --model`), so this crate
 //! needs no ONNX Runtime.
 //!
 //! **The crop** ([`region_crop`]): the region's pixel bounding box grown by

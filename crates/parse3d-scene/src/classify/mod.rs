@@ -23,7 +23,10 @@
 //! times the region's pixel count; `P(c|r)` the classifier's probability of
 //! the candidate's class; `P(b|r)` its probability of the last, "non-object"
 //! (background) class. Lower is better: `w_c < 0` penalises unlikely classes,
-//! `w_b > 0` rewards regions unlikely to be background. `P(b|r)` is the same
+//! `w_b > 0` rewards regions unlikely to be background. (This reading of
+//! `P(b|r)` is parse3d's: the seed's text was not at hand; the signs of the
+//! issue's weights are consistent with it and with no other term of the
+//! classifier's output.) `P(b|r)` is the same
 //! for every candidate of a region, so it does not change which are kept; it
 //! makes scores of different regions comparable.
 

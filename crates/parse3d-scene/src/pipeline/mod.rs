@@ -19,7 +19,8 @@
 //!    [`RegionClassifier`] ([`parse_scene_classified`]; the CLI's `--model`),
 //!    each region's crop is classified first and only the library classes
 //!    among its [`SelectionParams::top_classes`] (3) most probable are
-//!    aligned (the seed retrieves models of the plausible classes only);
+//!    aligned (the "candidates from the plausible classes"; the
+//!    count 3 is parse3d's choice, the seed's is not known here);
 //!    `E_fit` is then the seed's pixel sum (the Eq. 4.1 cost times the
 //!    region's pixel count). Without a classifier, `E = E_fit`, the pose's
 //!    per-pixel Eq. 4.1 cost, and candidates come from every library class.

@@ -65,9 +65,21 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             Err(e) => println!("  {kind}: no: {}", contract::reason(&e)),
         }
     }
-    match contract::resolve(info, &overrides) {
-        Ok(b) => println!("runs as: {} ({})", b.kind, b.contract_source.name()),
-        Err(e) => println!("runs as: none: {e}"),
+    let region = contract::region_class::check(info);
+    match &region {
+        Ok(b) => println!(
+            "  {}: fits (input {}; output {}; classes {}, then non-object)",
+            contract::region_class::NAME,
+            b.input,
+            b.output,
+            b.classes.join(", ")
+        ),
+        Err(e) => println!("  {}: no: {}", contract::region_class::NAME, contract::reason(e)),
+    }
+    match (contract::resolve(info, &overrides), region) {
+        (_, Ok(_)) => println!("runs as: {} (parse3d scene --model)", contract::region_class::NAME),
+        (Ok(b), _) => println!("runs as: {} ({})", b.kind, b.contract_source.name()),
+        (Err(e), _) => println!("runs as: none: {e}"),
     }
     Ok(())
 }

@@ -51,6 +51,11 @@ use super::manhattan::{
 use super::params::{Fit1dParams, FitMode};
 use super::peaks::Peak;
 use crate::{Layout, LayoutError};
+use select::Scoring;
+
+mod select;
+#[cfg(test)]
+mod select_tests;
 
 /// Most column re-assignment passes of a rectangle started from the boundary alone (they stop once converged).
 const RECTANGLE_REFINE_PASSES: usize = 60;
@@ -80,10 +85,9 @@ struct Candidate {
     fitted: Fitted,
 }
 
-/// The first wall fit of one corner count: the `corners` most prominent peaks, their sorted columns and the
-/// model fitted between them, spurious corners merged.
+/// The first wall fit of one corner count: the sorted columns of the most prominent peaks and the model fitted
+/// between them, spurious corners merged.
 struct FirstFit {
-    corners: usize,
     cols: Vec<usize>,
     model: Model,
 }
@@ -338,18 +342,23 @@ impl<'a> Fitter<'a> {
     }
 
     /// Step 3, model selection over the number of corners: every distinct first fit is refined (in parallel)
-    /// with its unsure joints enumerated, and the first lowest selection cost wins, as in a sequential scan.
+    /// with its unsure joints enumerated, the best cuboid competes with them, and the first lowest selection cost
+    /// wins, as in a sequential scan; the winner is then simplified ([`Self::simplify`]) while that lowers the
+    /// cost.
     fn select_wall_count(&self) -> Option<Candidate> {
-        let evidence = corner_evidence_costs(&self.peaks);
-        let candidates: Vec<Option<Candidate>> =
-            self.first_fits().into_par_iter().map(|first| self.refine_count(first, &evidence)).collect();
+        let firsts = self.first_fits();
+        let scoring = self.scoring(&firsts);
+        let (candidates, cuboid): (Vec<Option<Candidate>>, Option<Candidate>) = rayon::join(
+            || firsts.into_par_iter().map(|first| self.refine_count(first, &scoring)).collect(),
+            || self.cuboid_candidate(&scoring),
+        );
         let mut best: Option<Candidate> = None;
-        for cand in candidates.into_iter().flatten() {
+        for cand in candidates.into_iter().flatten().chain(cuboid) {
             if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
                 best = Some(cand);
             }
         }
-        best
+        best.map(|b| self.simplify(b, &scoring))
     }
 
     /// The first wall fit of every corner count from 3 on. Two counts whose fits have the same walls and joints
@@ -363,7 +372,7 @@ impl<'a> Fitter<'a> {
                 cols.sort_unstable();
                 let mut model = fit_segments(&self.pts, &self.yw, &cols, self.margin, None, self.jump_tol)?;
                 merge_parallel(&mut model, 0.03);
-                is_valid(&model, self.min_edge).then_some(FirstFit { corners: k, cols, model })
+                is_valid(&model, self.min_edge).then_some(FirstFit { cols, model })
             })
             .collect();
         let mut unique: Vec<FirstFit> = Vec::with_capacity(fits.len());
@@ -378,11 +387,11 @@ impl<'a> Fitter<'a> {
     /// Refines one corner count's first fit and the variants of its unsure joints (each a visible, convex or
     /// concave, corner or a convex corner hiding a recess); the variant of the lowest cost, `None` when the
     /// refined model has no cost.
-    fn refine_count(&self, first: FirstFit, evidence: &[f64]) -> Option<Candidate> {
-        let FirstFit { corners: k, cols, mut model } = first;
+    fn refine_count(&self, first: FirstFit, scoring: &Scoring) -> Option<Candidate> {
+        let FirstFit { cols, mut model } = first;
         let refine_iterations = self.params.refine_iterations;
         refine(&self.pts, &self.yw, &mut model, refine_iterations, self.skip, self.min_edge);
-        let (cost, chi2, n) = self.selection_cost(&model, k, evidence)?;
+        let (cost, chi2, n) = self.selection_cost(&model, &cols, scoring)?;
         let mut best = Candidate { cost, fitted: Fitted { model, corner_columns: cols, chi2, chi2_columns: n } };
         let unsure = best.fitted.model.ambiguous_joints(JOINT_AMBIGUITY);
         if unsure.len() > MAX_ENUMERATED_JOINTS {
@@ -401,7 +410,7 @@ impl<'a> Fitter<'a> {
             if !is_valid(&variant, self.min_edge) {
                 continue;
             }
-            if let Some((c, x, nn)) = self.selection_cost(&variant, k, evidence)
+            if let Some((c, x, nn)) = self.selection_cost(&variant, &best.fitted.corner_columns, scoring)
                 && c < best.cost
             {
                 best.cost = c;
@@ -412,36 +421,6 @@ impl<'a> Fitter<'a> {
         }
         Some(best)
     }
-
-    /// The selection cost of a model built on the `k` most prominent peaks (`evidence` from
-    /// [`corner_evidence_costs`]), with its boundary χ² and column count: a BIC-style sum of the boundary fit,
-    /// the complexity of its corners and the corner evidence. `None` when the model has no polygon or no finite
-    /// fit.
-    fn selection_cost(&self, model: &Model, k: usize, evidence: &[f64]) -> Option<(f64, f64, usize)> {
-        let sel = &self.params.selection;
-        let floor2 = sel.boundary_noise_floor_rad.powi(2);
-        let (poly, _) = assemble(model)?;
-        let (chi2, n) = boundary_chi2(&self.pts, &self.yw, &poly, self.cap2);
-        if !chi2.is_finite() || n == 0 {
-            return None;
-        }
-        let nf = n as f64;
-        let cost = nf * (chi2 / nf).max(floor2).ln()
-            + sel.complexity_per_corner * nf.ln() * (poly.len() + k - model.walls.len()) as f64
-            + sel.corner_weight * evidence[k];
-        Some((cost, chi2, n))
-    }
-}
-
-/// `evidence[k]`: the corner-evidence cost of the `k` most prominent peaks (the sum of their negative log
-/// prominences), for `k` from 0 to the number of peaks.
-fn corner_evidence_costs(peaks: &[Peak]) -> Vec<f64> {
-    std::iter::once(0.0)
-        .chain(peaks.iter().scan(0.0, |acc, p| {
-            *acc += -(p.prominence.max(1e-3) as f64).ln();
-            Some(*acc)
-        }))
-        .collect()
 }
 
 /// Median over the columns of the ceiling height implied by the fitted

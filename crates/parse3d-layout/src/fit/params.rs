@@ -122,11 +122,43 @@ pub struct SelectionParams {
     /// Boundary residuals beyond this (radians) count as outliers: a column's
     /// squared residual is truncated there.
     pub outlier_rad: f64,
+    /// Longest correlation length of the boundary residuals (pixels at
+    /// W = 1024, scaled with the width) that the selection accounts for.
+    /// Neighbouring columns of a network's boundary err together (a smooth
+    /// wobble, a sofa followed for a metre), so `n` columns are not `n`
+    /// independent measurements: the selection counts `n / τ`, with
+    /// `τ = (1 + ρ) / (1 − ρ)` from the lag-1 autocorrelation `ρ` of the
+    /// residuals of the most complex candidate (the one that explains the
+    /// most structure; white column noise gives `τ ≈ 1`, the pre-existing
+    /// BIC). `τ` is capped here: structure finer than the minimum corner
+    /// distance (`PeakParams::min_distance_px_at_1024`, 20 px) is never a
+    /// wall, so residuals correlated over longer spans are still resolved
+    /// at that scale. 1 disables the correction.
+    pub max_correlation_px_at_1024: f64,
+    /// Walls shorter than this (metres at the default camera height of
+    /// 1.6 m, scaled with `camera_height_m`) pay [`Self::short_wall_cost`]
+    /// on top of their corners.
+    pub short_wall_m: f64,
+    /// Extra cost of each wall shorter than [`Self::short_wall_m`], in the
+    /// units of the boundary term (−2 ln likelihood): −2 ln p of a prior
+    /// probability `p ≈ 0.04` that a room has such a wall (11 of the 300
+    /// MatterportLayout test labels have a wall of 10–19 cm). A short wall
+    /// the boundary clearly shows (a pillar, a door frame step) still wins;
+    /// one that only follows a wobble merges into its neighbours.
+    pub short_wall_cost: f64,
 }
 
 impl Default for SelectionParams {
     fn default() -> Self {
-        Self { complexity_per_corner: 2.0, corner_weight: 4.0, boundary_noise_floor_rad: 0.002, outlier_rad: 0.05 }
+        Self {
+            complexity_per_corner: 2.0,
+            corner_weight: 4.0,
+            boundary_noise_floor_rad: 0.002,
+            outlier_rad: 0.05,
+            max_correlation_px_at_1024: 20.0,
+            short_wall_m: 0.2,
+            short_wall_cost: 6.4,
+        }
     }
 }
 
@@ -205,13 +237,26 @@ impl Fit1dParams {
             return Err(bad("corner_margin", format!("must lie in [0, 1), got {}", self.corner_margin)));
         }
         let s = &self.selection;
-        if ![s.complexity_per_corner, s.corner_weight, s.boundary_noise_floor_rad, s.outlier_rad]
-            .iter()
-            .all(|v| v.is_finite() && *v >= 0.0)
+        if ![
+            s.complexity_per_corner,
+            s.corner_weight,
+            s.boundary_noise_floor_rad,
+            s.outlier_rad,
+            s.short_wall_m,
+            s.short_wall_cost,
+        ]
+        .iter()
+        .all(|v| v.is_finite() && *v >= 0.0)
             || s.boundary_noise_floor_rad <= 0.0
             || s.outlier_rad <= 0.0
         {
             return Err(bad("selection", "weights must be finite and >= 0, the noise floor > 0".into()));
+        }
+        if !(s.max_correlation_px_at_1024.is_finite() && s.max_correlation_px_at_1024 >= 1.0) {
+            return Err(bad(
+                "selection.max_correlation_px_at_1024",
+                format!("must be finite and >= 1, got {}", s.max_correlation_px_at_1024),
+            ));
         }
         Ok(())
     }

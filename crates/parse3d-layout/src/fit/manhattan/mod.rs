@@ -22,7 +22,7 @@ use std::f64::consts::{PI, TAU};
 pub(crate) use assemble::{assemble, is_valid};
 pub(crate) use model::{JointKind, Model, Wall};
 pub(crate) use recess::{CornerEvidence, deepen_recesses};
-pub(crate) use refine::{boundary_chi2, fit_segments, merge_parallel, rectangle_init, refine};
+pub(crate) use refine::{boundary_chi2, fit_segments, merge_parallel, rectangle_init, refine, residual_correlation};
 pub(crate) use yaw::estimate_yaw;
 
 use super::geometry::{column_dirs, column_hits, for_columns_between};

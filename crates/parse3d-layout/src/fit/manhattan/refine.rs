@@ -128,6 +128,46 @@ pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], c
     (sum, n)
 }
 
+/// Lag-1 autocorrelation of the signed boundary residuals of the polygon `poly` along the columns (circular):
+/// per usable column the mean of its floor and ceiling angle residuals (model minus network, radians, each where
+/// its boundary lies on its side of the horizon), clamped to `±cap` (outlier columns), over the pairs of
+/// neighbouring usable columns. `None` when the polygon misses a usable column or the residuals vanish.
+pub(crate) fn residual_correlation(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], cap: f64) -> Option<f64> {
+    let (h, c) = (pts.camera_height, pts.ceiling_z);
+    let mut hits = Vec::new();
+    yw.hits(poly, &mut hits);
+    let n = pts.len();
+    let mut res = vec![f64::NAN; n];
+    for (i, r) in res.iter_mut().enumerate() {
+        if pts.w[i] <= 0.0 {
+            continue;
+        }
+        let (t, _) = hits[i]?;
+        let (vf, vc) = (pts.v_floor[i], pts.v_ceil[i]);
+        let (mut sum, mut count) = (0.0, 0.0);
+        if vf > 0.0 {
+            sum += h.atan2(t) - vf;
+            count += 1.0;
+        }
+        if vc < 0.0 {
+            sum += c.atan2(t) + vc;
+            count += 1.0;
+        }
+        if count > 0.0 {
+            *r = (sum / count).clamp(-cap, cap);
+        }
+    }
+    let (mut lag0, mut lag1) = (0.0, 0.0);
+    for i in 0..n {
+        let (a, b) = (res[i], res[(i + 1) % n]);
+        if a.is_finite() && b.is_finite() {
+            lag0 += 0.5 * (a * a + b * b);
+            lag1 += a * b;
+        }
+    }
+    (lag0 > 0.0).then(|| lag1 / lag0)
+}
+
 /// Refits the wall offsets by assigning each usable column to the wall its
 /// ray hits in the current polygon (columns within `skip` radians of a
 /// corner are left out), `iterations` times. Keeps the last valid model.

@@ -346,19 +346,21 @@ impl<'a> Fitter<'a> {
     /// wins, as in a sequential scan; the winner is then simplified ([`Self::simplify`]) while that lowers the
     /// cost.
     fn select_wall_count(&self) -> Option<Candidate> {
-        let firsts = self.first_fits();
+        let mut firsts = self.first_fits();
+        let iterations = self.params.refine_iterations;
+        firsts.par_iter_mut().for_each(|f| refine(&self.pts, &self.yw, &mut f.model, iterations, self.skip, self.min_edge));
         let scoring = self.scoring(&firsts);
         let (candidates, cuboid): (Vec<Option<Candidate>>, Option<Candidate>) = rayon::join(
             || firsts.into_par_iter().map(|first| self.refine_count(first, &scoring)).collect(),
             || self.cuboid_candidate(&scoring),
         );
         let mut best: Option<Candidate> = None;
-        for cand in candidates.into_iter().flatten().chain(cuboid) {
+        for cand in candidates.into_iter().flatten().chain(cuboid.filter(|_| std::env::var("DBG_NOCUB").is_err())) {
             if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
                 best = Some(cand);
             }
         }
-        best.map(|b| self.simplify(b, &scoring))
+        best.map(|b| if std::env::var("DBG_NOSIMP").is_ok() { b } else { self.simplify(b, &scoring) })
     }
 
     /// The first wall fit of every corner count from 3 on. Two counts whose fits have the same walls and joints
@@ -384,13 +386,12 @@ impl<'a> Fitter<'a> {
         unique
     }
 
-    /// Refines one corner count's first fit and the variants of its unsure joints (each a visible, convex or
-    /// concave, corner or a convex corner hiding a recess); the variant of the lowest cost, `None` when the
-    /// refined model has no cost.
+    /// Scores one corner count's refined first fit and refines the variants of its unsure joints (each a
+    /// visible, convex or concave, corner or a convex corner hiding a recess); the variant of the lowest cost,
+    /// `None` when the refined model has no cost.
     fn refine_count(&self, first: FirstFit, scoring: &Scoring) -> Option<Candidate> {
-        let FirstFit { cols, mut model } = first;
+        let FirstFit { cols, model } = first;
         let refine_iterations = self.params.refine_iterations;
-        refine(&self.pts, &self.yw, &mut model, refine_iterations, self.skip, self.min_edge);
         let (cost, chi2, n) = self.selection_cost(&model, &cols, scoring)?;
         let mut best = Candidate { cost, fitted: Fitted { model, corner_columns: cols, chi2, chi2_columns: n } };
         let unsure = best.fitted.model.ambiguous_joints(JOINT_AMBIGUITY);

@@ -131,15 +131,26 @@ pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], c
 /// Lag-1 autocorrelation of the signed boundary residuals of the polygon `poly` along the columns (circular):
 /// per usable column the mean of its floor and ceiling angle residuals (model minus network, radians, each where
 /// its boundary lies on its side of the horizon), clamped to `±cap` (outlier columns), over the pairs of
-/// neighbouring usable columns. `None` when the polygon misses a usable column or the residuals vanish.
-pub(crate) fn residual_correlation(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], cap: f64) -> Option<f64> {
+/// neighbouring usable columns farther than `near` radians from every corner of `poly` (a corner placed a few
+/// columns off leaves a run of residuals of one sign, which is the model's error, not the boundary's). `None` when
+/// the polygon misses a usable column or the residuals vanish.
+pub(crate) fn residual_correlation(
+    pts: &ColumnPoints,
+    yw: &Yawed,
+    poly: &[[f64; 2]],
+    cap: f64,
+    near: f64,
+) -> Option<f64> {
     let (h, c) = (pts.camera_height, pts.ceiling_z);
     let mut hits = Vec::new();
     yw.hits(poly, &mut hits);
+    let corner_lon: Vec<f64> = poly.iter().map(|c| c[0].atan2(c[1])).collect();
+    let mut close = Vec::new();
+    yw.mark_near(&corner_lon, near, &mut close);
     let n = pts.len();
     let mut res = vec![f64::NAN; n];
     for (i, r) in res.iter_mut().enumerate() {
-        if pts.w[i] <= 0.0 {
+        if pts.w[i] <= 0.0 || close[i] {
             continue;
         }
         let (t, _) = hits[i]?;

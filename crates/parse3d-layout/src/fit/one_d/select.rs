@@ -16,7 +16,9 @@ use parse3d_core::DEFAULT_CAMERA_HEIGHT_M;
 use rayon::prelude::*;
 
 use super::{Candidate, FirstFit, Fitted, Fitter};
-use crate::fit::manhattan::{Model, assemble, fit_segments, is_valid, merge_parallel, refine, residual_correlation};
+use crate::fit::manhattan::{
+    Model, assemble, boundary_chi2, fit_segments, is_valid, merge_parallel, refine, residual_correlation,
+};
 
 /// The smallest prominence a corner's evidence counts, so that a corner on no peak costs a finite amount.
 const MIN_PROMINENCE: f64 = 1e-3;
@@ -28,22 +30,32 @@ pub(super) struct Scoring {
 }
 
 impl Fitter<'_> {
-    /// The scoring of this panorama: the residual correlation length of the first fit with the most corners,
-    /// refined, clamped to `[1, max_correlation]`; 1 when there is none.
+    /// The scoring of this panorama: the residual correlation length of the refined first fit that explains the
+    /// boundary best (the lowest χ²: its residuals are the closest to the network's own errors, with the least
+    /// model error in them), clamped to `[1, max_correlation]`; 1 when there is none.
     pub(super) fn scoring(&self, firsts: &[FirstFit]) -> Scoring {
         let sel = &self.params.selection;
         let max_tau = (sel.max_correlation_px_at_1024 * self.pts.len() as f64 / 1024.0).max(1.0);
-        let rho = firsts.iter().max_by_key(|f| f.cols.len()).and_then(|f| {
-            let mut model = f.model.clone();
-            refine(&self.pts, &self.yw, &mut model, self.params.refine_iterations, self.skip, self.min_edge);
-            let (poly, _) = assemble(&model)?;
-            residual_correlation(&self.pts, &self.yw, &poly, sel.outlier_rad)
+        let mut best: Option<(f64, Vec<[f64; 2]>)> = None;
+        for f in firsts {
+            if let Some((poly, _)) = assemble(&f.model) {
+                let (chi2, _) = boundary_chi2(&self.pts, &self.yw, &poly, self.cap2);
+                if chi2.is_finite() && best.as_ref().is_none_or(|b| chi2 < b.0) {
+                    best = Some((chi2, poly));
+                }
+            }
+        }
+        let rho = best.and_then(|(_, poly)| {
+            let w = self.pts.len();
+            let near = std::f64::consts::TAU * self.params.peaks.min_distance(w) as f64 / w as f64;
+            residual_correlation(&self.pts, &self.yw, &poly, sel.outlier_rad, near)
         });
         let tau = match rho {
             Some(r) if r >= 1.0 => max_tau,
             Some(r) if r > 0.0 => ((1.0 + r) / (1.0 - r)).min(max_tau),
             _ => 1.0,
         };
+        if std::env::var("DBG_TAUPRINT").is_ok() { eprintln!("TAU {rho:?} {tau:.2}"); }
         Scoring { tau: tau.max(1.0) }
     }
 
@@ -53,7 +65,7 @@ impl Fitter<'_> {
         let sel = &self.params.selection;
         let floor2 = sel.boundary_noise_floor_rad.powi(2);
         let (poly, _) = assemble(model)?;
-        let (chi2, n) = crate::fit::manhattan::boundary_chi2(&self.pts, &self.yw, &poly, self.cap2);
+        let (chi2, n) = boundary_chi2(&self.pts, &self.yw, &poly, self.cap2);
         if !chi2.is_finite() || n == 0 {
             return None;
         }

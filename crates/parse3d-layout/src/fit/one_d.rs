@@ -348,19 +348,21 @@ impl<'a> Fitter<'a> {
     fn select_wall_count(&self) -> Option<Candidate> {
         let mut firsts = self.first_fits();
         let iterations = self.params.refine_iterations;
-        firsts.par_iter_mut().for_each(|f| refine(&self.pts, &self.yw, &mut f.model, iterations, self.skip, self.min_edge));
+        firsts
+            .par_iter_mut()
+            .for_each(|f| refine(&self.pts, &self.yw, &mut f.model, iterations, self.skip, self.min_edge));
         let scoring = self.scoring(&firsts);
         let (candidates, cuboid): (Vec<Option<Candidate>>, Option<Candidate>) = rayon::join(
             || firsts.into_par_iter().map(|first| self.refine_count(first, &scoring)).collect(),
             || self.cuboid_candidate(&scoring),
         );
         let mut best: Option<Candidate> = None;
-        for cand in candidates.into_iter().flatten().chain(cuboid.filter(|_| std::env::var("DBG_NOCUB").is_err())) {
+        for cand in candidates.into_iter().flatten().chain(cuboid) {
             if best.as_ref().is_none_or(|b| cand.cost < b.cost) {
                 best = Some(cand);
             }
         }
-        best.map(|b| if std::env::var("DBG_NOSIMP").is_ok() { b } else { self.simplify(b, &scoring) })
+        best.map(|b| self.simplify(b, &scoring))
     }
 
     /// The first wall fit of every corner count from 3 on. Two counts whose fits have the same walls and joints

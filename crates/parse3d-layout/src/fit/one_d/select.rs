@@ -55,7 +55,6 @@ impl Fitter<'_> {
             Some(r) if r > 0.0 => ((1.0 + r) / (1.0 - r)).min(max_tau),
             _ => 1.0,
         };
-        if std::env::var("DBG_TAUPRINT").is_ok() { eprintln!("TAU {rho:?} {tau:.2}"); }
         Scoring { tau: tau.max(1.0) }
     }
 

@@ -86,10 +86,23 @@ fn real_network_outputs_keep_their_fit() {
     let mean = cases.iter().map(|c| c.iou).sum::<f64>() / cases.len() as f64;
     let four = cases.iter().filter(|c| c.gt_walls == 4).collect::<Vec<_>>();
     let four_right = four.iter().filter(|c| c.walls == 4).count();
-    eprintln!("mean 3D IoU {mean:.2} over {}; 4-wall rooms fitted as 4: {four_right} of {}", cases.len(), four.len());
-    // The fitter's figure on these outputs when they were saved (BENCHMARKS.md, "Layout fitting"): 50.96. Most
-    // of the gap to the labels is the network's (boundaries that follow beds and sofas, rooms seen through
-    // doors), so this guards the fitter against regressions rather than measuring the model.
-    assert!(mean >= 49.0, "mean 3D IoU {mean:.2} < 49 on the committed network outputs");
-    assert!(four_right >= 3, "only {four_right} of the 4-wall rooms fitted with 4 walls");
+    let walls_right = cases.iter().filter(|c| c.walls == c.gt_walls).count();
+    let short = cases.iter().filter(|c| c.shortest_m < 0.2).count();
+    eprintln!(
+        "mean 3D IoU {mean:.2} over {}; walls right {walls_right} of {}; 4-wall rooms fitted as 4: {four_right} of {}; \
+         rooms with a wall under 20 cm: {short}",
+        cases.len(),
+        cases.len(),
+        four.len()
+    );
+    // The fitter's figures on these outputs (BENCHMARKS.md, "1D fitter model selection (issue 16 item 3)"): 52.56,
+    // walls right 10 of 21 (all 10 of them four-wall rooms, of 11), no wall under 20 cm; before the selection
+    // weighed correlated residuals and let the cuboid compete: 50.96, 3 of 11, 9 rooms with a wall under 20 cm.
+    // Most of the gap to the labels is the network's (boundaries that follow beds and sofas, rooms seen through
+    // doors; the best cuboid of every room scores 52.0), so this guards the fitter against regressions rather than
+    // measuring the model.
+    assert!(mean >= 51.5, "mean 3D IoU {mean:.2} < 51.5 on the committed network outputs");
+    assert!(four_right >= 9, "only {four_right} of the 4-wall rooms fitted with 4 walls");
+    assert!(walls_right >= 9, "walls right in only {walls_right} of the rooms");
+    assert!(short <= 1, "{short} rooms fitted with a wall shorter than 20 cm");
 }

@@ -10,7 +10,15 @@
 //! 3. ranks corner candidates by prominence (peaks at least the minimum
 //!    distance apart, and closer ones prominent enough to stand alone) and
 //!    selects the wall count by a BIC-style score combining the boundary fit
-//!    with the corner evidence;
+//!    with the corner evidence (`select`): the rooms on the `k` most
+//!    prominent peaks and the best cuboid compete, the columns counted as
+//!    independent measurements are the usable ones divided by the correlation
+//!    length of the residuals (a network's boundary errs smoothly, over many
+//!    columns, and a BIC that counts every column believes every wobble),
+//!    walls shorter than 20 cm pay a prior cost, and the winner is simplified
+//!    greedily (one corner or one wall with its two corners left out, while the
+//!    score improves), so a corner the boundary does not support loses to the
+//!    simpler room;
 //! 4. fits each wall (either orientation, occluded walls inserted where two
 //!    neighbours are parallel) by weighted least squares in f64, refines by
 //!    re-assigning columns to the walls their rays hit, and rejects any

@@ -174,7 +174,7 @@ proptest! {
             prop_assert!(is_valid(&simple.fitted.model, fitter.min_edge));
         }
         let fit = fit_1d(&out.bon, &out.cor, &params).unwrap();
-        prop_assert!(fit.layout.wall_count() >= 4 && fit.layout.wall_count() % 2 == 0);
+        prop_assert!(fit.layout.wall_count() >= 4 && fit.layout.wall_count().is_multiple_of(2));
         prop_assert!(parse3d_core::polygon::is_simple_with_min_edge(&fit.layout.floor_xy_m, 1e-3));
     }
 }

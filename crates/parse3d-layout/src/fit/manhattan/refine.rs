@@ -128,12 +128,14 @@ pub(crate) fn boundary_chi2(pts: &ColumnPoints, yw: &Yawed, poly: &[[f64; 2]], c
     (sum, n)
 }
 
-/// Lag-1 autocorrelation of the signed boundary residuals of the polygon `poly` along the columns (circular):
-/// per usable column the mean of its floor and ceiling angle residuals (model minus network, radians, each where
-/// its boundary lies on its side of the horizon), clamped to `±cap` (outlier columns), over the pairs of
-/// neighbouring usable columns farther than `near` radians from every corner of `poly` (a corner placed a few
-/// columns off leaves a run of residuals of one sign, which is the model's error, not the boundary's). `None` when
-/// the polygon misses a usable column or the residuals vanish.
+/// Lag-1 autocorrelation of the signed boundary residuals of the polygon `poly` along the columns: per usable
+/// column the mean of its floor and ceiling angle residuals (model minus network, radians, each where its
+/// boundary lies on its side of the horizon), clamped to `±cap` (outlier columns). Only columns farther than
+/// `near` radians from every corner of `poly` count (a corner placed a few columns off leaves a run of residuals
+/// of one sign, which is the model's error, not the boundary's); each polygon edge's residuals are taken about
+/// their mean (a wall offset off by a little is the model's error too), and the median over the edges with at
+/// least 8 pairs of neighbouring columns is returned, so that one badly fitted wall does not stand for the
+/// boundary. `None` when the polygon misses a usable column or no edge has enough columns.
 pub(crate) fn residual_correlation(
     pts: &ColumnPoints,
     yw: &Yawed,
@@ -168,16 +170,41 @@ pub(crate) fn residual_correlation(
             *r = (sum / count).clamp(-cap, cap);
         }
     }
-    let (mut lag0, mut lag1) = (0.0, 0.0);
-    for i in 0..n {
-        let (a, b) = (res[i], res[(i + 1) % n]);
-        if a.is_finite() && b.is_finite() {
-            lag0 += 0.5 * (a * a + b * b);
-            lag1 += a * b;
+    // Per polygon edge: the residuals' sum, then their lag-1 sums about that mean, over neighbouring columns on
+    // the edge.
+    let edge = |i: usize| hits[i].map(|(_, e)| e);
+    let mut sums = vec![(0.0f64, 0usize); poly.len()];
+    for i in (0..n).filter(|&i| res[i].is_finite()) {
+        if let Some(e) = edge(i) {
+            sums[e].0 += res[i];
+            sums[e].1 += 1;
         }
     }
-    (lag0 > 0.0).then(|| lag1 / lag0)
+    let mut lags = vec![(0.0f64, 0.0f64, 0usize); poly.len()];
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let (Some(e), true) = (edge(i), res[i].is_finite() && res[j].is_finite()) else { continue };
+        if edge(j) != Some(e) {
+            continue;
+        }
+        let mean = sums[e].0 / sums[e].1 as f64;
+        let (a, b) = (res[i] - mean, res[j] - mean);
+        lags[e].0 += 0.5 * (a * a + b * b);
+        lags[e].1 += a * b;
+        lags[e].2 += 1;
+    }
+    let mut rhos: Vec<f64> =
+        lags.iter().filter(|l| l.2 >= MIN_CORRELATION_PAIRS && l.0 > 0.0).map(|l| l.1 / l.0).collect();
+    if rhos.is_empty() {
+        return None;
+    }
+    let mid = rhos.len() / 2;
+    rhos.select_nth_unstable_by(mid, f64::total_cmp);
+    Some(rhos[mid])
 }
+
+/// An edge needs this many pairs of neighbouring columns for its own residual correlation.
+const MIN_CORRELATION_PAIRS: usize = 8;
 
 /// Refits the wall offsets by assigning each usable column to the wall its
 /// ray hits in the current polygon (columns within `skip` radians of a

@@ -95,7 +95,7 @@ fn real_network_outputs_keep_their_fit() {
         cases.len(),
         four.len()
     );
-    // The fitter's figures on these outputs (BENCHMARKS.md, "1D fitter model selection (issue 16 item 3)"): 52.56,
+    // The fitter's figures on these outputs (BENCHMARKS.md, "1D fitter model selection (issue 16 item 3)"): 52.78,
     // walls right 10 of 21 (all 10 of them four-wall rooms, of 11), no wall under 20 cm; before the selection
     // weighed correlated residuals and let the cuboid compete: 50.96, 3 of 11, 5 rooms with a wall under 20 cm.
     // Most of the gap to the labels is the network's (boundaries that follow beds and sofas, rooms seen through

@@ -8,8 +8,8 @@
 //! with `n` the usable columns, `χ²` their truncated squared boundary residuals and `n_eff = n / τ` the columns
 //! counted as independent, `τ` the correlation length of the residuals of the most complex candidate
 //! ([`SelectionParams::max_correlation_px_at_1024`](crate::fit::SelectionParams)). The winner of the corner-count
-//! scan is then simplified greedily: every room with one of its corners, or two neighbouring ones (a wall and its
-//! two corners), left out is refitted, and the cheapest replaces it while it costs less. Each round tries `2·k`
+//! scan is then simplified greedily: every room with one of its weak corners, or two neighbouring ones of which one
+//! is weak (a wall and its two corners), left out is refitted, and the cheapest replaces it while it costs less. Each round tries `2·k`
 //! rooms of `k` corners and removes at least one corner, so at most `O(k²)` refits in all.
 
 use parse3d_core::DEFAULT_CAMERA_HEIGHT_M;
@@ -137,19 +137,28 @@ impl Fitter<'_> {
         Some(Candidate { cost, fitted: Fitted { model, corner_columns: cols, chi2, chi2_columns } })
     }
 
-    /// Greedy simplification of the selected room (module docs): while a room with one corner, or two
-    /// neighbouring corners, fewer costs less, the cheapest of them (the first in column order on ties) replaces
-    /// it. Never adds a corner; at least 3 corner columns stay.
+    /// Greedy simplification of the selected room (module docs): while a room with one weak corner, or two
+    /// neighbouring corners of which one is weak, fewer costs less, the cheapest of them (the first in column
+    /// order on ties) replaces it. A corner is weak when its peak is less prominent than
+    /// [`PeakParams::close_min_prominence`](crate::fit::PeakParams::close_min_prominence), the prominence a peak
+    /// needs to stand on the corner signal alone: a clear peak may mark a corner the boundary cannot see (the
+    /// far end of a hidden recess), which the boundary term cannot weigh. Never adds a corner; at least 3 corner
+    /// columns stay.
     pub(super) fn simplify(&self, mut best: Candidate, scoring: &Scoring) -> Candidate {
+        let clear = self.params.peaks.close_min_prominence;
         loop {
             let cols = &best.fitted.corner_columns;
             let k = cols.len();
             if k <= 3 {
                 return best;
             }
-            // Leave out corner j alone, or corners j and j + 1.
-            let drops: Vec<(usize, usize)> =
-                (0..k).flat_map(|j| [(j, 1), (j, 2)]).filter(|&(_, count)| k - count >= 3).collect();
+            // Leave out corner j alone, or corners j and j + 1, when one of them is weak.
+            let weak =
+                |i: usize| self.peaks.iter().find(|p| p.column == cols[i % k]).is_none_or(|p| p.prominence < clear);
+            let drops: Vec<(usize, usize)> = (0..k)
+                .flat_map(|j| [(j, 1), (j, 2)])
+                .filter(|&(j, count)| k - count >= 3 && (weak(j) || (count == 2 && weak(j + 1))))
+                .collect();
             let tries: Vec<Option<Candidate>> = drops
                 .into_par_iter()
                 .map(|(j, count)| {

@@ -53,9 +53,13 @@ fn l_room() -> Layout {
 fn box_with_a_spurious_weak_peak_on_a_wobble_fits_four_walls() {
     for seed in 0..4 {
         let mut out = render_1d(&box_room(), W, &smooth(seed)).unwrap();
-        // Mid-wall of the wall y = 2.5 (longitude 0 is column W / 2, straight ahead).
-        let col = W / 2 + 40 * seed as usize;
-        add_wobble(&mut out.bon, col, 30, 0.03);
+        // The boundary wobbles all around, as a network's does; at one wobble the corner signal has two weak peaks
+        // where an alcove would have its corners.
+        let shift = 16 * seed as usize;
+        for c in (0..W).step_by(128) {
+            add_wobble(&mut out.bon, c + 64 + shift, 40, 0.02);
+        }
+        let col = W / 2 + 64 + shift;
         add_peak(&mut out.cor, col - 30, 0.25);
         add_peak(&mut out.cor, col + 30, 0.25);
         let fit = fit_1d(&out.bon, &out.cor, &Fit1dParams::default()).unwrap();

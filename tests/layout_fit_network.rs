@@ -101,7 +101,7 @@ fn real_network_outputs_keep_their_fit() {
     // Most of the gap to the labels is the network's (boundaries that follow beds and sofas, rooms seen through
     // doors; the best cuboid of every room scores 52.0), so this guards the fitter against regressions rather than
     // measuring the model.
-    assert!(mean >= 51.5, "mean 3D IoU {mean:.2} < 51.5 on the committed network outputs");
+    assert!(mean >= 52.0, "mean 3D IoU {mean:.2} < 52 on the committed network outputs");
     assert!(four_right >= 9, "only {four_right} of the 4-wall rooms fitted with 4 walls");
     assert!(walls_right >= 9, "walls right in only {walls_right} of the rooms");
     assert!(short <= 1, "{short} rooms fitted with a wall shorter than 20 cm");

@@ -109,9 +109,18 @@ impl PeakParams {
 }
 
 /// Wall-count model selection of the 1D fitter.
+///
+/// How the defaults were chosen: the weights of the boundary, complexity and
+/// corner terms are the ones the fitter had, chosen on synthetic outputs
+/// (`synth_outputs`, MatterportLayout labels); the correlation cap is the
+/// minimum corner distance, the short-wall threshold and cost a prior from
+/// those labels. None was tuned to real network outputs (the committed real
+/// cases of `tests/layout_fit_network.rs` are the held-out check).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SelectionParams {
-    /// BIC-style cost per extra corner, in units of `ln n` (n = usable columns).
+    /// BIC-style cost per corner, in units of `ln n_eff` (`n_eff` = usable
+    /// columns over the correlation length, see
+    /// [`Self::max_correlation_px_at_1024`]).
     pub complexity_per_corner: f64,
     /// Weight of the corner evidence: each selected corner costs
     /// `−corner_weight · ln(prominence)`.
@@ -128,12 +137,13 @@ pub struct SelectionParams {
     /// wobble, a sofa followed for a metre), so `n` columns are not `n`
     /// independent measurements: the selection counts `n / τ`, with
     /// `τ = (1 + ρ) / (1 − ρ)` from the lag-1 autocorrelation `ρ` of the
-    /// residuals of the most complex candidate (the one that explains the
-    /// most structure; white column noise gives `τ ≈ 1`, the pre-existing
-    /// BIC). `τ` is capped here: structure finer than the minimum corner
-    /// distance (`PeakParams::min_distance_px_at_1024`, 20 px) is never a
-    /// wall, so residuals correlated over longer spans are still resolved
-    /// at that scale. 1 disables the correction.
+    /// residuals of the best-fitting candidate (columns near its corners left
+    /// out, each edge about its own mean, the median over its edges: the
+    /// boundary's errors rather than the model's; white column noise gives
+    /// `τ ≈ 1`, the pre-existing BIC). `τ` is capped here: structure finer
+    /// than the minimum corner distance (`PeakParams::min_distance_px_at_1024`,
+    /// 20 px) is never a wall, so residuals correlated over longer spans are
+    /// still resolved at that scale. 1 disables the correction.
     pub max_correlation_px_at_1024: f64,
     /// Walls shorter than this (metres at the default camera height of
     /// 1.6 m, scaled with `camera_height_m`) pay [`Self::short_wall_cost`]

@@ -14,6 +14,7 @@ def parse(
     library: str | None = None,
     library_units: str = "any",
     library_up: str = "z",
+    model: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]:
     """Parses one RGB-D frame into layout planes and aligned CAD models.
 
@@ -22,7 +23,10 @@ def parse(
     floor at z = 0; estimated from the depth when absent). ``regions`` are H x W instance ids
     (0 = none; None: automatic region proposals); ``library`` a folder ``DIR/<class>/<name>.obj``
     (None: procedural furniture, 3 per class), ``library_units`` "m" (keep each model's size) or
-    "any", ``library_up`` "z" or "y".
+    "any", ``library_up`` "z" or "y". ``model`` is a region classifier, the path of a ``region-class``
+    ONNX model (``assets/models/region-class.onnx`` is bundled; ``parse3d scene --model``): candidates
+    are then scored by Eq. 4.4 and only its most probable classes are aligned, and each object gains
+    ``p_class`` and ``p_background``; None scores by Eq. 4.1 alone over every class.
 
     Returns the ``scene.json`` of ``parse3d scene`` as a dict (``camera``, ``layout``, ``objects``
     with ``class``, ``model``, ``scale``, ``world_from_model``, ``region``, ``cost``, ``score``;
@@ -41,6 +45,7 @@ def parse_to_folder(
     library: str | os.PathLike[str] | None = None,
     library_units: str = "any",
     library_up: str = "z",
+    model: str | os.PathLike[str] | None = None,
 ) -> dict[str, Any]:
     """Parses the RGB-D frame of the files ``color``, ``depth`` and ``camera`` and writes its folder
     ``out`` exactly as ``parse3d scene`` does (``scene.json``, ``scene.glb``, ``depth.png``,
@@ -48,7 +53,8 @@ def parse_to_folder(
 
     ``regions`` is an instance mask file (0 = none; None: automatic region proposals);
     ``depth_format`` that of ``parse3d scene --depth-format`` (``mm``, ``nyu``, ``sun``, ``tum``,
-    ``npy``, ``scale:<metres>``). Returns the frame's record of ``parse3d scene --json`` (``name``,
+    ``npy``, ``scale:<metres>``); ``model`` is :func:`parse`'s region classifier (``parse3d scene
+    --model``). Returns the frame's record of ``parse3d scene --json`` (``name``,
     ``output``, ``objects``, ``classes``, ``regions_aligned``, ``regions``,
     ``explained_fraction``, ``times_s``). Raises ValueError for bad input, OSError for unreadable
     files.

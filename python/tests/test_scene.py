@@ -1,6 +1,7 @@
 """Tests of parse3d.scene on a rendered room with one box: known answers of every stage, errors."""
 
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -79,6 +80,32 @@ def test_parse_places_the_true_box(frame):
     valid = frame["depth"] > 0
     explained = np.abs(out["depth"][valid] - frame["depth"][valid]) <= 0.1 * frame["depth"][valid]
     assert explained.mean() > 0.95
+
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+CLASSIFIER = REPO / "assets" / "models" / "region-class.onnx"
+
+
+def test_parse_with_the_bundled_region_classifier(frame):
+    out = scene.parse(frame["color"], frame["depth"], frame["camera"], regions=frame["regions"],
+                      library=frame["library"], library_units="m", model=CLASSIFIER)
+    objects = out["objects"]
+    assert len(objects) == 1, objects
+    o = objects[0]
+    # Eq. 4.4 scored the candidates: the classifier's probabilities are recorded, and the aligned model still
+    # explains the box (the library holds only cabinets and a table, both among the classes it ranks).
+    assert 0.0 <= o["p_class"] <= 1.0 and 0.0 <= o["p_background"] <= 1.0, o
+    m = np.array(o["world_from_model"])
+    assert np.allclose(m[:3, 3], [0.0, 2.3, 0.0], atol=0.05), m
+
+
+def test_a_model_that_is_not_a_region_classifier_is_refused(frame, tmp_path):
+    c, r = frame["camera"], frame["regions"]
+    with pytest.raises(OSError):
+        scene.parse(frame["color"], frame["depth"], c, regions=r, model=tmp_path / "missing.onnx")
+    layout = REPO / "crates" / "parse3d-infer" / "tests" / "fixtures" / "layout1d.onnx"
+    with pytest.raises(ValueError, match="region-class"):
+        scene.parse(frame["color"], frame["depth"], c, regions=r, model=layout)
 
 
 def test_stages_known_answers(frame):

@@ -17,7 +17,10 @@ use pyo3::types::{PyDict, PyList};
 
 use parse3d_core::Image;
 use parse3d_core::geometry::transform::to_rows;
+use parse3d_infer::SessionOptions;
+use parse3d_infer::contract::region_class::RegionClassModel;
 use parse3d_scene::align::{AlignParams, CostParams, CropParams, FittingCost, Region, align_region};
+use parse3d_scene::classify::RegionClassifier;
 use parse3d_scene::compose::{ComposeInput, ComposeParams, ObjectCandidate, compose as compose_impl};
 use parse3d_scene::frame::FrameParams;
 use parse3d_scene::layout_planes::{LayoutParams, LayoutProposals, frame_and_layout};
@@ -25,7 +28,8 @@ use parse3d_scene::library::index::LibraryIndex;
 use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, ModelSource, UpAxis};
 use parse3d_scene::pipeline::output::{render_scene, scene_json};
 use parse3d_scene::pipeline::{
-    DepthSource, FrameFiles, SceneParams, SceneRegion, parse_frame_files, parse_scene, regions_from_labels,
+    DepthSource, FrameFiles, SceneParams, SceneRegion, parse_frame_files_classified, parse_scene_classified,
+    regions_from_labels,
 };
 use parse3d_scene::render::{CameraJson, PinholeView};
 use parse3d_scene::rgbd::DepthEncoding;
@@ -121,15 +125,29 @@ fn image2<'py, T: numpy::Element>(py: Python<'py>, img: Image<T>) -> PyResult<Bo
     Ok(PyArray2::from_owned_array(py, a))
 }
 
+/// The region classifier at `path`, loaded and checked against contract `region-class`.
+fn classifier_of(path: Option<&std::path::Path>) -> PyResult<Option<RegionClassModel>> {
+    path.map(|p| RegionClassModel::load(p, &SessionOptions::default()).map_err(crate::convert::infer_err)).transpose()
+}
+
 /// Parses one RGB-D frame into a scene and returns the `scene.json` of
 /// `parse3d scene` as a dict, with the rendered `depth` (H x W float32) and
 /// `instances` (H x W uint16, k = object k) added. `regions` are the objects'
 /// instance ids (None: automatic proposals); `library` a model folder
-/// (None: procedural furniture, 3 per class). Procedural models are named
-/// `procedural:<class>/<name>` in `model`. Raises ValueError for bad input
-/// and OSError for unreadable files.
+/// (None: procedural furniture, 3 per class); procedural models are named
+/// `procedural:<class>/<name>` in each object's `model` entry. The argument
+/// `model` is a region classifier (the path of a `region-class` ONNX model,
+/// MODELS.md; `assets/models/region-class.onnx` is bundled, as
+/// `parse3d scene --model` takes it): candidates are then scored by Eq. 4.4
+/// and only its most probable classes are aligned; None scores by Eq. 4.1
+/// alone, over every class. Raises ValueError for bad input and OSError for
+/// unreadable files.
 #[pyfunction]
-#[pyo3(signature = (color, depth, camera, regions = None, library = None, library_units = "any", library_up = "z"))]
+#[pyo3(signature = (
+    color, depth, camera, regions = None, library = None, library_units = "any", library_up = "z",
+    model = None
+))]
+#[allow(clippy::too_many_arguments)]
 fn parse<'py>(
     py: Python<'py>,
     color: PyReadonlyArray3<'py, u8>,
@@ -139,7 +157,9 @@ fn parse<'py>(
     library: Option<PathBuf>,
     library_units: &str,
     library_up: &str,
+    model: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let mut classifier = classifier_of(model.as_deref())?;
     let depth = depth_of(depth)?;
     let size = (depth.width(), depth.height());
     let shape = color.shape().to_vec();
@@ -151,7 +171,8 @@ fn parse<'py>(
         .detach(|| {
             let index = LibraryIndex::new(&library)?;
             let regions = regions.as_ref().map(regions_from_labels);
-            let parsed = parse_scene(&color, &depth, &camera, regions, &index, &SceneParams::default())?;
+            let c = classifier.as_mut().map(|c| c as &mut dyn RegionClassifier);
+            let parsed = parse_scene_classified(&color, &depth, &camera, regions, &index, &SceneParams::default(), c)?;
             let rendered = render_scene(&parsed, &index)?;
             let files: Vec<String> = parsed
                 .chosen()
@@ -176,12 +197,13 @@ fn parse<'py>(
 /// `depth.png`, `instances.png`, `overlay.png`, the procedural models in
 /// `library/`; the folder is written whole or not at all). `depth_format` is
 /// `parse3d scene --depth-format`'s (`mm`, `nyu`, `sun`, `tum`, `npy`,
-/// `scale:<metres>`). Returns the frame's record of `parse3d scene --json`.
-/// Raises ValueError for bad input and OSError for unreadable files.
+/// `scale:<metres>`); `model` is [`parse`]'s (`parse3d scene --model`).
+/// Returns the frame's record of `parse3d scene --json`. Raises ValueError
+/// for bad input and OSError for unreadable files.
 #[pyfunction]
 #[pyo3(signature = (
     color, depth, camera, out, regions = None, depth_format = "mm", library = None, library_units = "any",
-    library_up = "z"
+    library_up = "z", model = None
 ))]
 #[allow(clippy::too_many_arguments)]
 fn parse_to_folder<'py>(
@@ -195,7 +217,9 @@ fn parse_to_folder<'py>(
     library: Option<PathBuf>,
     library_units: &str,
     library_up: &str,
+    model: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let mut classifier = classifier_of(model.as_deref())?;
     let source = if depth_format == "npy" {
         DepthSource::NpyMetres
     } else {
@@ -206,7 +230,8 @@ fn parse_to_folder<'py>(
     let record = py
         .detach(|| {
             let index = LibraryIndex::new(&library)?;
-            let report = parse_frame_files(&files, source, &index, &SceneParams::default(), &out)?;
+            let c = classifier.as_mut().map(|c| c as &mut dyn RegionClassifier);
+            let report = parse_frame_files_classified(&files, source, &index, &SceneParams::default(), &out, c)?;
             let name = out.file_name().map_or_else(|| "scene".into(), |n| n.to_string_lossy().into_owned());
             Ok::<_, parse3d_scene::SceneError>(report.to_json(&name, &out))
         })

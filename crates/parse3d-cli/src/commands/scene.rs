@@ -12,10 +12,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
-use parse3d_infer::contract::region_class::{self, RegionClassModel};
+use parse3d_infer::contract::region_class::RegionClassModel;
 use parse3d_infer::session::SessionOptions;
-use parse3d_scene::SceneError;
-use parse3d_scene::classify::{self, RegionClassifier};
+use parse3d_scene::classify::RegionClassifier;
 use parse3d_scene::library::index::LibraryIndex;
 use parse3d_scene::library::{Library, LibraryOptions, LibraryUnits, UpAxis};
 use parse3d_scene::pipeline::{DepthSource, FrameFiles, SceneParams, parse_frame_files_classified};
@@ -82,10 +81,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let index = LibraryIndex::new(&library)?;
     let params = SceneParams::default();
     let mut classifier = match &args.model {
-        Some(path) => Some(OnnxClassifier(
+        Some(path) => Some(
             RegionClassModel::load(path, &SessionOptions::default())
                 .context("--model: loading the region classifier")?,
-        )),
+        ),
         None => None,
     };
     let single = frames.len() == 1 && args.depth.as_ref().is_some_and(|d| d.is_file());
@@ -277,27 +276,5 @@ fn paired(colors: &[PathBuf], others: &[PathBuf], what: &str) -> anyhow::Result<
             colors.len(),
             others.len()
         ),
-    }
-}
-
-// The crop parse3d-scene builds is the one the contract takes.
-const _: () =
-    assert!(region_class::CROP_SIZE == classify::CROP_SIZE && region_class::CHANNELS == classify::CROP_CHANNELS);
-
-/// A `region-class` ONNX model as the scene pipeline's region classifier.
-struct OnnxClassifier(RegionClassModel);
-
-impl RegionClassifier for OnnxClassifier {
-    fn classes(&self) -> &[String] {
-        self.0.classes()
-    }
-
-    fn crop_size(&self) -> usize {
-        region_class::CROP_SIZE
-    }
-
-    fn classify(&mut self, crop: &[f32]) -> Result<Vec<f64>, SceneError> {
-        let p = self.0.probabilities(crop).map_err(|e| SceneError::Classifier { detail: e.to_string() })?;
-        Ok(p.into_iter().map(f64::from).collect())
     }
 }

@@ -227,5 +227,27 @@ impl RegionClassModel {
     }
 }
 
+// The crop parse3d-scene builds is the one the contract takes.
+const _: () =
+    assert!(CROP_SIZE == parse3d_scene::classify::CROP_SIZE && CHANNELS == parse3d_scene::classify::CROP_CHANNELS);
+
+/// The model as the scene pipeline's region classifier (Eq. 4.4's `P(c|r)` and `P(b|r)`), for
+/// `parse3d_scene::pipeline::parse_scene_classified` and `parse_frame_files_classified`.
+impl parse3d_scene::classify::RegionClassifier for RegionClassModel {
+    fn classes(&self) -> &[String] {
+        RegionClassModel::classes(self)
+    }
+
+    fn crop_size(&self) -> usize {
+        CROP_SIZE
+    }
+
+    fn classify(&mut self, crop: &[f32]) -> Result<Vec<f64>, parse3d_scene::SceneError> {
+        let p =
+            self.probabilities(crop).map_err(|e| parse3d_scene::SceneError::Classifier { detail: e.to_string() })?;
+        Ok(p.into_iter().map(f64::from).collect())
+    }
+}
+
 #[cfg(test)]
 mod tests;

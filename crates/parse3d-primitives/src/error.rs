@@ -32,6 +32,28 @@ pub enum PrimitivesError {
         /// What was wrong.
         detail: String,
     },
+    /// A Torch7 file that cannot be read: not Torch7 ASCII (binary t7, another
+    /// format), a Torch class object, truncated, or not a table of 3D-PRNN
+    /// sequences. Re-save it with `torch.save(f, x, 'ascii')`.
+    #[error("{what}: Torch7 ASCII, byte {offset}: {detail}")]
+    Torch7 {
+        /// The file at fault.
+        what: String,
+        /// The byte offset where reading failed (0 for structural errors).
+        offset: usize,
+        /// What was wrong.
+        detail: String,
+    },
+    /// A depth map or generator input that cannot be used (no foreground,
+    /// a feature bank that does not match the model). The message says what
+    /// was expected.
+    #[error("{what}: {detail}")]
+    BadInput {
+        /// The input at fault.
+        what: String,
+        /// What was wrong and what was expected.
+        detail: String,
+    },
     /// An error shared with `parse3d-core`: a NaN or infinite coordinate
     /// ([`CoreError::NonFinite`]; drop or replace the point), a parameter out
     /// of range ([`CoreError::InvalidParameter`]), degenerate geometry

@@ -37,6 +37,8 @@ pub mod metrics;
 pub mod optimise;
 pub mod output;
 pub mod parse;
+pub mod prnn;
+pub mod torch7;
 
 pub use error::PrimitivesError;
 pub use parse::{ParseParams, ParseResult, Primitive, parse};

@@ -26,6 +26,7 @@ pub mod kind;
 pub mod meta;
 pub mod outputs;
 pub mod overrides;
+pub mod prnn;
 pub mod resolver;
 pub mod spec;
 #[cfg(test)]

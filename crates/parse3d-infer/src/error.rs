@@ -21,6 +21,10 @@ pub enum InferError {
     /// An error from `parse3d-layout` (fitting, formats, meshes).
     #[error(transparent)]
     Layout(#[from] parse3d_layout::LayoutError),
+    /// An error from `parse3d-primitives` (a depth map with no foreground, a
+    /// feature bank that cannot be read, 3D-PRNN steps that decode to nothing).
+    #[error(transparent)]
+    Primitives(#[from] parse3d_primitives::PrimitivesError),
     /// No ONNX Runtime shared library was found. Install it as the message says,
     /// or point ORT_DYLIB_PATH (or PARSE3D_ORT_LIB) at it.
     #[error("ONNX Runtime library not found (looked at: {tried}); {hint}", hint = RUNTIME_INSTALL_HINT)]

@@ -11,6 +11,7 @@ pub mod contract;
 pub mod error;
 pub mod pipeline;
 pub mod preprocess;
+pub mod prnn;
 pub mod result_files;
 pub mod runtime;
 pub mod session;

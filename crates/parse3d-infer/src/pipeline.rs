@@ -376,29 +376,37 @@ impl LayoutModel {
 /// `layout-1d.onnx`, or when no model is embedded and none is found, listing
 /// where it looked and how to pass a model instead.
 pub fn bundled_model() -> Result<ModelSource, InferError> {
-    let mut tried = Vec::new();
-    if let Some(dir) = std::env::var_os("PARSE3D_MODELS") {
-        let p = PathBuf::from(dir).join("layout-1d.onnx");
-        if p.is_file() {
-            return Ok(ModelSource::File(p));
-        }
-        return Err(bundled_model_not_found(&[format!("{} (from PARSE3D_MODELS)", p.display())]));
-    }
-    if EMBEDDED_MODEL.is_some() {
+    if std::env::var_os("PARSE3D_MODELS").is_none() && EMBEDDED_MODEL.is_some() {
         return Ok(ModelSource::Embedded);
     }
+    find_model_file("layout-1d.onnx").map(ModelSource::File).map_err(|tried| bundled_model_not_found(&tried))
+}
+
+/// `assets/models/<file>`: in the folder `PARSE3D_MODELS` names when it is
+/// set (and nowhere else), else in the current folder and the folders above
+/// it, then beside and above the running program.
+///
+/// # Errors
+/// Where it looked, when the file is in none of those places.
+pub fn find_model_file(file: &str) -> Result<PathBuf, Vec<String>> {
+    if let Some(dir) = std::env::var_os("PARSE3D_MODELS") {
+        let p = PathBuf::from(dir).join(file);
+        return if p.is_file() { Ok(p) } else { Err(vec![format!("{} (from PARSE3D_MODELS)", p.display())]) };
+    }
+    let rel = Path::new("assets/models").join(file);
+    let mut tried = Vec::new();
     let cwd = std::env::current_dir().ok();
     let exe = std::env::current_exe().ok();
     for start in [cwd.as_deref(), exe.as_deref().and_then(Path::parent)].into_iter().flatten() {
         for dir in start.ancestors() {
-            let p = dir.join(BUNDLED_MODEL);
+            let p = dir.join(&rel);
             if p.is_file() {
-                return Ok(ModelSource::File(p));
+                return Ok(p);
             }
         }
-        tried.push(format!("{}/**/{BUNDLED_MODEL}", start.display()));
+        tried.push(format!("{}/**/{}", start.display(), rel.display()));
     }
-    Err(bundled_model_not_found(&tried))
+    Err(tried)
 }
 
 /// The error of [`bundled_model`]: where it looked (`tried`) and how to pass a model instead.

@@ -15,6 +15,7 @@ import argparse
 import json
 import math
 import os
+import pickle
 import time
 
 import numpy as np
@@ -103,7 +104,7 @@ def main(argv=None) -> None:
     ap.add_argument("library")
     ap.add_argument("out")
     ap.add_argument("--minutes", type=float, default=40.0)
-    ap.add_argument("--hidden", type=int, default=256)
+    ap.add_argument("--hidden", type=int, default=128)
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args(argv)
@@ -111,8 +112,14 @@ def main(argv=None) -> None:
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
     start = time.time()
-    cache = os.path.join(args.out, "data.npz")
-    d = data.build(args.library, seed=args.seed)
+    cache = os.path.join(args.out, "data.pkl")
+    if os.path.exists(cache):
+        with open(cache, "rb") as fh:
+            d = pickle.load(fh)
+    else:
+        d = data.build(args.library, seed=args.seed)
+        with open(cache, "wb") as fh:
+            pickle.dump(d, fh)
     norm = data.norm_of(d["seqs"])
     seqs = [data.standardise(s, norm) for s in d["seqs"]]
     print(f"{len(seqs)} shapes, {len(d['depths'])} depth maps, built in {time.time() - start:.0f} s", flush=True)

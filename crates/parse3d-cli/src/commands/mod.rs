@@ -13,6 +13,7 @@ pub mod inspect;
 pub mod layout;
 pub mod layout_fit;
 pub mod metrics;
+pub mod primitives_from_depth;
 pub mod render;
 pub mod rgbd_to_cloud;
 pub mod scene;
@@ -53,6 +54,9 @@ pub enum Command {
     LayoutFit(layout_fit::Args),
     /// Chamfer distances, F-score and (optionally) EMD between two point clouds.
     Metrics(metrics::Args),
+    /// Cuboids from one object depth map with 3D-PRNN (prnn-encoder + prnn-step models): primitives.json,
+    /// primitives.glb.
+    PrimitivesFromDepth(primitives_from_depth::Args),
     /// Refine a point cloud the seed's way: normals, FSSR (or Poisson) surface, cleaning, curvature-flow smoothing,
     /// Poisson-disk resampling; writes the refined cloud and optionally the surface.
     RefineCloud(surface::RefineArgs),
@@ -89,6 +93,7 @@ pub fn run(command: Command) -> anyhow::Result<()> {
         Command::Layout(args) => layout::run(args),
         Command::LayoutFit(args) => layout_fit::run(args),
         Command::Metrics(args) => metrics::run(args),
+        Command::PrimitivesFromDepth(args) => primitives_from_depth::run(args),
         Command::RefineCloud(args) => surface::run_refine(args),
         Command::Reconstruct(args) => surface::run_reconstruct(args),
         Command::Render(args) => render::run(args),

@@ -1,0 +1,63 @@
+"""3D-PRNN training data: sequences from furniture parts and the encoder's depth input (numpy only, no torch)."""
+
+import numpy as np
+import pytest
+
+from parse3d_train.prnn import data
+
+EYE = np.eye(3).tolist()
+
+
+def _part(centre, size, rotation=EYE):
+    return {"centre": list(centre), "size": list(size), "rotation": rotation}
+
+
+def test_mirrored_parts_keep_one_side_sorted_by_height():
+    parts = [
+        _part([0.0, 0.0, 1.0], [1.0, 1.0, 0.1]),  # top, centred
+        _part([-0.4, 0.0, 0.5], [0.1, 0.1, 0.9]),  # left leg
+        _part([0.4, 0.0, 0.5], [0.1, 0.1, 0.9]),  # right leg (mirror of the left)
+    ]
+    prims = data.shape_primitives(parts)
+    assert len(prims) == 2
+    leg, top = prims
+    assert leg["sym"] and not top["sym"]
+    assert leg["centre"][0] > 0  # the x >= 0 copy is kept
+    assert leg["centre"][2] < top["centre"][2]
+    seq = data.raw_sequence(prims)
+    assert seq.shape == (6, data.STEP_VALUES)
+    assert seq[:, 5].tolist() == [0, 0, 0, 0, 0, 1]
+    # Sizes are in the unit frame (longest side 1): the top spans it along x.
+    np.testing.assert_allclose(seq[3, 0], 1.0 / 1.0, atol=1e-6)
+    boxes = data.boxes_of(prims)
+    assert len(boxes) == 3
+
+
+def test_rotation_axis_and_angle_round_trip():
+    for axis in range(3):
+        axis_out, angle = data.rotation_axis_angle(data.axis_rotation(axis, -0.3))
+        assert axis_out == axis and angle == pytest.approx(-0.3)
+    assert data.rotation_axis_angle(np.eye(3)) == (0, 0.0)
+
+
+def test_depth_input_is_cropped_and_normalised():
+    boxes = [(np.zeros(3), np.array([0.5, 0.3, 0.8]), np.eye(3))]
+    d = data.render_depth(boxes, 0.2, 0.1)
+    assert (d > 0).any() and (d == 0).any()
+    x = data.normalise_depth(d)
+    assert x.shape == (64, 64)
+    fg = x[x > 0]
+    assert fg.max() == pytest.approx(1.0) and fg.min() == pytest.approx(0.2, abs=1e-5)
+    with pytest.raises(ValueError, match="no foreground"):
+        data.normalise_depth(np.zeros((8, 8), np.float32))
+
+
+def test_standardise_uses_per_axis_statistics():
+    seqs = [data.raw_sequence([{"size": np.array([0.2, 0.4, 0.6]), "centre": np.array([0.1, 0.0, -0.1]),
+                                "axis": 0, "angle": 0.0, "sym": False}]),
+            data.raw_sequence([{"size": np.array([0.4, 0.8, 1.0]), "centre": np.array([0.3, 0.2, 0.1]),
+                                "axis": 0, "angle": 0.0, "sym": False}])]
+    norm = data.norm_of(seqs)
+    np.testing.assert_allclose(norm["size_mean"], [0.3, 0.6, 0.8], atol=1e-6)
+    z = data.standardise(seqs[0], norm)
+    np.testing.assert_allclose(z[:, 0], [-1, -1, -1], atol=1e-4)

@@ -20,10 +20,10 @@ use parse3d_primitives::prnn::{
     DepthEncoder, FeatureBank, GenerateParams, Generated, STEP_INPUT, StepModel, StepPrediction, depth, generate,
 };
 
+use crate::InferError;
 use crate::contract::prnn::{self as c, PrnnBinding};
 use crate::pipeline::find_model_file;
 use crate::session::{Model, SessionOptions};
-use crate::InferError;
 
 /// The encoder, step model and feature bank files.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -87,7 +87,7 @@ impl OrtEncoder {
 impl DepthEncoder for OrtEncoder {
     type Error = InferError;
     fn encode(&mut self, input: &[f32]) -> Result<Vec<f32>, InferError> {
-        let raw = self.model.run(&[("depth", &[1, 1, c::DEPTH_SIZE, c::DEPTH_SIZE], input)])?;
+        let raw = self.model.run(&[("depth", &[1, 1, c::DEPTH_SIZE, c::DEPTH_SIZE][..], input)])?;
         c::finish_encoder(&self.model.info().path, &self.binding, raw)
     }
 }
@@ -130,10 +130,10 @@ impl StepModel for OrtStep {
     fn step(&mut self, prev: &[f32; STEP_INPUT], feature: &[f32]) -> Result<StepPrediction, InferError> {
         let s = self.binding.state_shape();
         let raw = self.model.run(&[
-            ("prev", &[1, c::PREV], prev),
-            ("feature", &[1, c::FEATURE], feature),
-            ("h", &s, &self.h),
-            ("c", &s, &self.c),
+            ("prev", &[1, c::PREV][..], &prev[..]),
+            ("feature", &[1, c::FEATURE][..], feature),
+            ("h", &s[..], &self.h[..]),
+            ("c", &s[..], &self.c[..]),
         ])?;
         let t = c::finish_step(&self.model.info().path, &self.binding, raw)?;
         self.h = t.h;

@@ -49,9 +49,8 @@ fn figures_prnn_heldout() {
             let t = Instant::now();
             let top2 = g.from_depth(&depth, &GenerateParams::default()).unwrap();
             times.push(t.elapsed().as_secs_f64());
-            let all = g
-                .from_depth(&depth, &GenerateParams { components: Components::All, ..Default::default() })
-                .unwrap();
+            let all =
+                g.from_depth(&depth, &GenerateParams { components: Components::All, ..Default::default() }).unwrap();
             let feature = g.feature(&depth).unwrap();
             let nn = nearest_neighbour(&feature, &g.bank).unwrap();
             let score = |c: &[parse3d_core::geometry::Cuboid]| {

@@ -3,6 +3,9 @@
 //! the whole depth-to-cuboids loop. Skips without ONNX Runtime, except under
 //! CI=true.
 
+// Helpers shared by the tests below unwrap like the tests do.
+#![allow(clippy::unwrap_used)]
+
 use std::path::{Path, PathBuf};
 
 use parse3d_core::Image;
@@ -68,7 +71,7 @@ fn depth_to_cuboids_with_the_fixtures() {
     let bank = r#"{"norm": {"size_mean": [0.3, 0.3, 0.3], "size_std": [0.1, 0.1, 0.1],
         "centre_mean": [0, 0, 0], "centre_std": [0.2, 0.2, 0.2]},
         "features": [[0.0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]],
-        "shape": [0], "sequences": [[[1, 1, 0, 0, 0, 0], [1, 1, 0, 0, 0, 0], [1, 1, 0, 0, 0, 1]]]}"#;
+        "shape": [0], "sequences": [[[1, 1, 0, 0, 1, 0], [1, 1, 0, 0, 1, 0], [1, 1, 0, 0, 1, 1]]]}"#;
     std::fs::write(dir.path().join("prnn-bank.json"), bank).unwrap();
     let paths = PrnnPaths {
         encoder: fixture("prnn_encoder.onnx"),
@@ -83,7 +86,7 @@ fn depth_to_cuboids_with_the_fixtures() {
         }
     }
     let shape = g.from_depth(&depth, &GenerateParams::default()).unwrap();
-    // The fixture stops after the first primitive; its symmetry 0.75 mirrors it.
+    // The fixture stops after the first primitive; its symmetry (1 from the bank, then 0.75 twice) mirrors it.
     assert_eq!(shape.steps.len(), 3);
     assert_eq!(shape.cuboids.len(), 2);
     assert_eq!(shape.mirror_of, vec![None, Some(0)]);

@@ -254,7 +254,7 @@ pub fn sequences(top: &T7Value, what: &str) -> Result<Vec<T7Sequence>, Primitive
         };
         let n = s.len();
         let lens = [s.translation.len(), s.rotation.len(), s.rotation_axis.len(), s.symmetry.len(), s.end.len()];
-        if n % 3 != 0 || lens.iter().any(|&l| l != n) {
+        if !n.is_multiple_of(3) || lens.iter().any(|&l| l != n) {
             return Err(bad(format!("entry {i}: field lengths {n} and {lens:?}; expected equal multiples of 3")));
         }
         out.push(s);

@@ -131,11 +131,9 @@ pub fn check_step(info: &ModelInfo) -> Result<PrnnBinding, InferError> {
 
 fn declared(info: &ModelInfo, want: &str) -> Result<(), InferError> {
     match info.metadata.get(meta::CONTRACT) {
-        Some(name) if name.trim() != want => Err(InferError::mismatch(
-            &info.path,
-            want,
-            format!("the model declares {} = {name:?}", meta::CONTRACT),
-        )),
+        Some(name) if name.trim() != want => {
+            Err(InferError::mismatch(&info.path, want, format!("the model declares {} = {name:?}", meta::CONTRACT)))
+        }
         _ => Ok(()),
     }
 }
@@ -165,7 +163,8 @@ fn check_io(
     inputs: &[(&str, &[D])],
     outputs: &[(&str, &[D], Range)],
 ) -> Result<(), InferError> {
-    let wanted = inputs.iter().map(|(n, s)| ("input", *n, *s)).chain(outputs.iter().map(|(n, s, _)| ("output", *n, *s)));
+    let wanted =
+        inputs.iter().map(|(n, s)| ("input", *n, *s)).chain(outputs.iter().map(|(n, s, _)| ("output", *n, *s)));
     for (side, name, spec) in wanted {
         let list = if side == "input" { &info.inputs } else { &info.outputs };
         let want = concrete(b, spec);
@@ -258,7 +257,8 @@ fn take(
     let mut out = Vec::with_capacity(spec.len());
     for (name, shape, range) in spec {
         let bad = |detail: String| InferError::BadOutput { model: model.to_path_buf(), output: (*name).into(), detail };
-        let pos = raw.iter().position(|t| t.name == *name).ok_or_else(|| bad("missing from the run's outputs".into()))?;
+        let pos =
+            raw.iter().position(|t| t.name == *name).ok_or_else(|| bad("missing from the run's outputs".into()))?;
         let t = raw.swap_remove(pos);
         let want = concrete(b, shape);
         if t.shape != want {

@@ -77,7 +77,7 @@ impl FeatureBank {
         if let Some(s) = shape.iter().find(|&&s| s >= sequences.len()) {
             return Err(bad(format!("shape index {s} out of range ({} sequences)", sequences.len())));
         }
-        if let Some((i, s)) = sequences.iter().enumerate().find(|(_, s)| s.is_empty() || s.len() % 3 != 0) {
+        if let Some((i, s)) = sequences.iter().enumerate().find(|(_, s)| s.is_empty() || !s.len().is_multiple_of(3)) {
             return Err(bad(format!("sequence {i} has {} steps; expected a positive multiple of 3", s.len())));
         }
         Ok(Self { norm, dim, features: features.concat(), shape, sequences })

@@ -50,11 +50,11 @@ pub fn decode(steps: &[Step], norm: &Norm) -> Result<Generated, PrimitivesError>
     let mut cuboids = Vec::with_capacity(2 * steps.len() / 3);
     let mut mirror_of = Vec::with_capacity(cuboids.capacity());
     for p in steps.chunks_exact(3) {
-        let size: [f64; 3] = std::array::from_fn(|j| {
-            f64::from(p[j][0] * norm.size_std[j] + norm.size_mean[j]).max(MIN_SIZE)
-        });
+        let size: [f64; 3] =
+            std::array::from_fn(|j| f64::from(p[j][0] * norm.size_std[j] + norm.size_mean[j]).max(MIN_SIZE));
         let centre: [f64; 3] = std::array::from_fn(|j| f64::from(p[j][1] * norm.centre_std[j] + norm.centre_mean[j]));
-        let (axis, flag) = (0..3).map(|j| (j, p[j][3])).fold((0, f32::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+        let (axis, flag) =
+            (0..3).map(|j| (j, p[j][3])).fold((0, f32::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
         let r = if flag > 0.5 {
             let mut v = Vector3::zeros();
             v[axis] = f64::from(p[axis][2]);
@@ -90,7 +90,7 @@ impl Generated {
             .iter()
             .zip(&self.mirror_of)
             .map(|(c, m)| {
-                let (x, y, z) = Rotation3::from_matrix(&c.rotation_matrix()).euler_angles();
+                let (x, y, z) = Rotation3::from_matrix_unchecked(c.rotation_matrix()).euler_angles();
                 json!({"size": c.size, "centre": c.centre, "rotation": c.rotation, "euler_zyx": [z, y, x],
                        "mirror_of": m})
             })

@@ -100,9 +100,10 @@ fn sampling_is_deterministic_per_seed_and_follows_the_components() {
         counts[pick_component(&pi, Components::All, &mut rng)] += 1;
     }
     assert!((counts[0] as f64 / 4000.0 - 0.1).abs() < 0.02, "{counts:?}");
-    // Sampled (size, centre) lie near the chosen component's mean (sigma 0.1).
+    // Sampled sizes lie near one of the two components' means (1 and -1, sigma 0.1), centres near 0.
     for s in &a.0[1..] {
-        assert!((s[0] - 1.0).abs() < 0.6 || (s[0] - 0.0).abs() < 0.6, "{s:?}");
+        assert!((s[0] - 1.0).abs() < 0.6 || (s[0] + 1.0).abs() < 0.6, "{s:?}");
+        assert!(s[1].abs() < 0.6, "{s:?}");
     }
 }
 

@@ -40,7 +40,7 @@ fn known_bytes_read_back() {
 
 #[test]
 fn scalars_strings_with_newlines_and_references() {
-    let v = parse_t7(b"3\n1\n3\n1\n1\n2\n3\na\nb\n1\n2\n5\n1\n1\n3\n3\n1\n1\n0\n", "t").unwrap();
+    let v = parse_t7(b"3\n1\n3\n1\n1\n2\n3\na\nb\n1\n2\n5\n1\n1\n3\n3\n3\n1\n1\n1\n0\n", "t").unwrap();
     assert_eq!(v.get(&T7Value::Number(1.0)), Some(&T7Value::Str("a\nb".into())));
     assert_eq!(v.get(&T7Value::Number(2.0)), Some(&T7Value::Bool(true)));
     assert_eq!(v.get(&T7Value::Number(3.0)), Some(&T7Value::Table(vec![(T7Value::Number(1.0), T7Value::Nil)])));

@@ -23,3 +23,6 @@ mkdir -p "$OUT"
 [ -d "$OUT/heldout" ] || "$PARSE3D" synth-library --per-class 5 --seed 2 -o "$OUT/heldout"
 cd "$ROOT/python"
 "$VENV/bin/python" -m parse3d_train.prnn.train "$OUT/library" "$OUT" "$@"
+# The held-out depth maps and meshes of the BENCHMARKS.md figures; score the shipped (or these) models with
+#   PARSE3D_PRNN_EVAL=$OUT/eval cargo test -p parse3d-infer --test prnn_figures -- --ignored --nocapture
+[ -f "$OUT/eval/index.json" ] || "$VENV/bin/python" -m parse3d_train.prnn.heldout "$OUT/heldout" "$OUT/eval"

@@ -28,7 +28,8 @@ class Encoder(nn.Module):
         self.fc = nn.Linear(64 * 4 * 4, FEATURE)
 
     def forward(self, depth: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.fc(self.conv(depth).flatten(1)))
+        # Linear output: a tanh here saturated and collapsed every feature to the same corner of the cube.
+        return self.fc(self.conv(depth).flatten(1))
 
 
 class StepModel(nn.Module):

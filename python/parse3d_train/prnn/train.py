@@ -125,7 +125,7 @@ def main(argv=None) -> None:
     print(f"{len(seqs)} shapes, {len(d['depths'])} depth maps, built in {time.time() - start:.0f} s", flush=True)
     encoder, step = Encoder(), StepModel(args.hidden)
     params = list(encoder.parameters()) + list(step.parameters())
-    opt = torch.optim.Adam(params, lr=2e-3)
+    opt = torch.optim.Adam(params, lr=1e-3)
     ckpt = os.path.join(args.out, "checkpoint.pt")
     epoch, log = 0, []
     if os.path.exists(ckpt):
@@ -157,7 +157,7 @@ def main(argv=None) -> None:
             torch.nn.utils.clip_grad_norm_(params, 5.0)
             opt.step()
             for k, v in terms.items():
-                sums[k] = sums.get(k, 0.0) + float(v) * len(idx)
+                sums[k] = sums.get(k, 0.0) + float(v.detach()) * len(idx)
         epoch += 1
         entry = {"epoch": epoch, "elapsed_s": round(time.time() - start), **{k: v / len(order) for k, v in sums.items()}}
         log.append(entry)

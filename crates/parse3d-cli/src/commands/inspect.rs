@@ -65,6 +65,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             Err(e) => println!("  {kind}: no: {}", contract::reason(&e)),
         }
     }
+    let prnn = [
+        (contract::prnn::ENCODER, contract::prnn::check_encoder(info)),
+        (contract::prnn::STEP, contract::prnn::check_step(info)),
+    ];
+    for (name, check) in prnn {
+        match check {
+            Ok(b) if b.hidden > 0 => {
+                println!("  {name}: fits (hidden {}; run it with primitives-from-depth)", b.hidden)
+            }
+            Ok(_) => println!("  {name}: fits (run it with primitives-from-depth)"),
+            Err(e) => println!("  {name}: no: {}", contract::reason(&e)),
+        }
+    }
     match contract::resolve(info, &overrides) {
         Ok(b) => println!("runs as: {} ({})", b.kind, b.contract_source.name()),
         Err(e) => println!("runs as: none: {e}"),

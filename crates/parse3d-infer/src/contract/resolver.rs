@@ -29,7 +29,13 @@ pub fn resolve(info: &ModelInfo, overrides: &Overrides) -> Result<Binding, Infer
         let kind = ContractKind::parse(name).map_err(|_| InferError::BadOption {
             key: format!("{}: metadata {}", info.path.display(), meta::CONTRACT),
             value: name.clone(),
-            expected: "one of layout-1d, layout-2d, layout-perspective".into(),
+            expected: if name.trim().starts_with("prnn-") {
+                "a layout contract (layout-1d, layout-2d, layout-perspective); 3D-PRNN models (prnn-encoder, \
+                 prnn-step) run through `parse3d primitives-from-depth`"
+                    .into()
+            } else {
+                "one of layout-1d, layout-2d, layout-perspective".into()
+            },
         })?;
         return check(info, kind, Source::Metadata, overrides);
     }

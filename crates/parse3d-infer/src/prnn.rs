@@ -7,7 +7,9 @@
 //! use parse3d_infer::prnn::{PrnnGenerator, PrnnPaths};
 //! use parse3d_infer::session::SessionOptions;
 //! let mut g = PrnnGenerator::load(&PrnnPaths::bundled()?, &SessionOptions::default())?;
-//! let depth = parse3d_core::image::load_gray16(std::path::Path::new("depth.png"))?.to_f32();
+//! let raw = parse3d_core::image::load_gray16(std::path::Path::new("depth.png"))?;
+//! let values = raw.data().iter().map(|&v| f32::from(v)).collect();
+//! let depth = parse3d_core::Image::from_vec(raw.width(), raw.height(), 1, values)?;
 //! let shape = g.from_depth(&depth, &Default::default())?;
 //! shape.write(std::path::Path::new("out"))?;
 //! # Ok::<(), parse3d_infer::InferError>(())

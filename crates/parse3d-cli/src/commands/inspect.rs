@@ -76,6 +76,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         ),
         Err(e) => println!("  {}: no: {}", contract::region_class::NAME, contract::reason(e)),
     }
+    let prnn_fits = [
+        (contract::prnn::ENCODER, contract::prnn::check_encoder(info)),
+        (contract::prnn::STEP, contract::prnn::check_step(info)),
+    ];
+    for (name, check) in prnn_fits {
+        match check {
+            Ok(b) if b.hidden > 0 => {
+                println!("  {name}: fits (hidden {}; run it with primitives-from-depth)", b.hidden)
+            }
+            Ok(_) => println!("  {name}: fits (run it with primitives-from-depth)"),
+            Err(e) => println!("  {name}: no: {}", contract::reason(&e)),
+        }
+    }
     match (contract::resolve(info, &overrides), region) {
         (_, Ok(_)) => println!("runs as: {} (parse3d scene --model)", contract::region_class::NAME),
         (Ok(b), _) => println!("runs as: {} ({})", b.kind, b.contract_source.name()),

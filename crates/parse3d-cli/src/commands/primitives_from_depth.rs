@@ -10,8 +10,6 @@ use parse3d_infer::session::SessionOptions;
 use parse3d_primitives::prnn::{Components, GenerateParams, nearest_neighbour};
 use parse3d_scene::rgbd;
 
-use super::rgbd_to_cloud::DepthCamera;
-
 /// Arguments of `parse3d primitives-from-depth`.
 #[derive(clap::Args)]
 pub struct Args {
@@ -42,9 +40,11 @@ pub struct Args {
     /// Output the nearest training shape by encoded feature instead (the seed's baseline).
     #[arg(long)]
     pub nearest: bool,
-    /// Depth encoding (and intrinsics, unused: the encoder input is scale-free).
-    #[command(flatten)]
-    pub depth_camera: DepthCamera,
+    /// How depth is stored: nyu (raw Kinect disparity), sun (SUN RGB-D bit rotation, mm), tum (1/5000 m),
+    /// mm, or scale:<metres per unit>. No intrinsics are taken: the encoder's input is the foreground's
+    /// bounding square, scale-free, and the cuboids come out in the unit object frame.
+    #[arg(long, default_value = "mm")]
+    pub encoding: String,
     /// Print one JSON object (primitives, steps, seconds, output folder) instead of text.
     #[arg(long)]
     pub json: bool,
@@ -59,7 +59,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(b) = &args.bank {
         paths.bank = b.clone();
     }
-    let depth = rgbd::read_depth(&args.depth, args.depth_camera.encoding()?)?;
+    let depth = rgbd::read_depth(&args.depth, rgbd::DepthEncoding::parse(&args.encoding)?)?;
     let mut generator = PrnnGenerator::load(&paths, &SessionOptions { threads: Some(1), ..Default::default() })?;
     let params = GenerateParams {
         components: if args.all_components { Components::All } else { Components::TopTwo },

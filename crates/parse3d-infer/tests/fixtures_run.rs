@@ -6,30 +6,16 @@
 //! `.venv` with the onnxruntime wheel. When neither exists the tests print a
 //! skip message, except under CI=true, where they fail.
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{fixture, have_runtime};
 
 use parse3d_core::Image;
 use parse3d_core::npy::read_npy;
+use parse3d_infer::InferError;
 use parse3d_infer::contract::{self, Activation, ContractKind, Overrides};
 use parse3d_infer::pipeline::LayoutModel;
 use parse3d_infer::session::{Model, SessionOptions};
-use parse3d_infer::{InferError, runtime};
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
-}
-
-/// True when ONNX Runtime can be loaded; otherwise prints a skip (fails under CI=true).
-fn have_runtime() -> bool {
-    match runtime::environment() {
-        Ok(_) => true,
-        Err(e) => {
-            assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {e}");
-            eprintln!("skipping: {e}");
-            false
-        }
-    }
-}
 
 /// The fixture script's known input: `((7c + 3h + 5w) mod 256) / 255`, planar.
 fn known_input(c: usize, h: usize, w: usize) -> Vec<f32> {

@@ -6,29 +6,16 @@
 // Helpers shared by the tests below unwrap like the tests do.
 #![allow(clippy::unwrap_used)]
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use common::{fixture, have_runtime};
 
 use parse3d_core::Image;
+use parse3d_infer::InferError;
 use parse3d_infer::prnn::{OrtEncoder, OrtStep, PrnnGenerator, PrnnPaths};
 use parse3d_infer::session::{Model, SessionOptions};
-use parse3d_infer::{InferError, runtime};
 use parse3d_primitives::PrimitivesError;
 use parse3d_primitives::prnn::{DepthEncoder, GenerateParams, StepModel};
-
-fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
-}
-
-fn have_runtime() -> bool {
-    match runtime::environment() {
-        Ok(_) => true,
-        Err(e) => {
-            assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {e}");
-            eprintln!("skipping: {e}");
-            false
-        }
-    }
-}
 
 fn load(name: &str) -> Model {
     Model::load(&fixture(name), &SessionOptions::default()).unwrap()

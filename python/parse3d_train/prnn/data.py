@@ -50,8 +50,9 @@ def axis_rotation(axis: int, angle: float) -> np.ndarray:
     return r
 
 
-def shape_primitives(parts: Sequence[dict]) -> List[dict]:
-    """Normalised, de-mirrored, height-sorted primitives of one furniture model (see the module docs)."""
+def unit_frame(parts: Sequence[dict]):
+    """The parts' ``(centres, sizes, rotations)`` and the unit frame of the model: the centre ``mid`` of the
+    parts' bounding box and its longest side ``scale`` (unit-frame point = (point - mid) / scale)."""
     centres = np.array([p["centre"] for p in parts], float)
     sizes = np.array([p["size"] for p in parts], float)
     rots = [np.array(p["rotation"], float) for p in parts]
@@ -61,7 +62,12 @@ def shape_primitives(parts: Sequence[dict]) -> List[dict]:
         corners += [c - half, c + half]
     corners = np.array(corners)
     lo, hi = corners.min(0), corners.max(0)
-    mid, scale = (lo + hi) / 2, float((hi - lo).max())
+    return centres, sizes, rots, (lo + hi) / 2, float((hi - lo).max())
+
+
+def shape_primitives(parts: Sequence[dict]) -> List[dict]:
+    """Normalised, de-mirrored, height-sorted primitives of one furniture model (see the module docs)."""
+    centres, sizes, rots, mid, scale = unit_frame(parts)
     prims = []
     used = np.zeros(len(parts), bool)
     for i in range(len(parts)):

@@ -20,16 +20,7 @@ from . import data
 
 def unit_parts(parts):
     """Every part as ``(centre, size, rotation)`` in the unit frame of :func:`data.shape_primitives`."""
-    centres = np.array([p["centre"] for p in parts], float)
-    sizes = np.array([p["size"] for p in parts], float)
-    rots = [np.array(p["rotation"], float) for p in parts]
-    corners = []
-    for c, s, r in zip(centres, sizes, rots):
-        half = np.abs(r) @ (s / 2)
-        corners += [c - half, c + half]
-    corners = np.array(corners)
-    lo, hi = corners.min(0), corners.max(0)
-    mid, scale = (lo + hi) / 2, float((hi - lo).max())
+    centres, sizes, rots, mid, scale = data.unit_frame(parts)
     return [((c - mid) / scale, s / scale, r) for c, s, r in zip(centres, sizes, rots)]
 
 

@@ -11,7 +11,7 @@
 //! ([`bank::FeatureBank`]), every later one is sampled from the step model's
 //! mixture ([`sample`]: among the two most probable components by default,
 //! or all), it stops on the end token (checked after the last axis of a
-//! primitive) or at the step cap, and [`decode`] turns the steps into
+//! primitive) or at the step cap, and [`decode()`] turns the steps into
 //! cuboids, mirroring symmetric ones across x = 0. The output frame is the
 //! training frame: bounding-box centre at the origin, longest side 1, z up,
 //! front toward −y (CONVENTIONS.md, "Furniture model frame", rescaled).
@@ -140,7 +140,7 @@ pub fn generate_steps<M: StepModel>(
     Ok((steps, nearest))
 }
 
-/// [`generate_steps`] then [`decode`] with the bank's normalisation.
+/// [`generate_steps`] then [`decode()`] with the bank's normalisation.
 ///
 /// # Errors
 /// Those of [`generate_steps`], and [`PrimitivesError::Core`] (converted)

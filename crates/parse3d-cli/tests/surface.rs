@@ -56,7 +56,20 @@ fn reconstruct_writes_a_mesh_and_bad_clouds_fail_cleanly() {
     let out = dir.path().join("mesh.obj");
     let o = parse3d(&["reconstruct", input.to_str().unwrap(), "-o", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(parse3d_core::mesh::load_mesh(&out).unwrap().triangles.len() > 100);
+    let triangles = parse3d_core::mesh::load_mesh(&out).unwrap().triangles.len();
+    assert!(triangles > 100);
+    // --json: the same surface's figures as one object on stdout, for both commands.
+    let o = parse3d(&["reconstruct", input.to_str().unwrap(), "-o", out.to_str().unwrap(), "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["input_points"], 2000);
+    assert_eq!(doc["surface"]["triangles"].as_u64(), Some(triangles as u64));
+    assert_eq!(doc["surface"]["closed"], true, "{doc}");
+    let cloud = dir.path().join("refined.ply");
+    let o =
+        parse3d(&["refine-cloud", input.to_str().unwrap(), "-o", cloud.to_str().unwrap(), "--points", "300", "--json"]);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((doc["input_points"].as_u64(), doc["points"].as_u64()), (Some(2000), Some(300)), "{doc}");
+    assert!(doc["seconds"].as_f64().unwrap() > 0.0);
     let few = dir.path().join("few.xyz");
     write_xyz(&few, &sphere(5));
     let o = parse3d(&["reconstruct", few.to_str().unwrap(), "-o", out.to_str().unwrap()]);

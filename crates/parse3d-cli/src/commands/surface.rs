@@ -43,6 +43,9 @@ pub struct RefineArgs {
     /// The surface reconstruction method.
     #[arg(long, value_enum, default_value_t = MethodArg::Fssr)]
     pub method: MethodArg,
+    /// Print one JSON object (input and output counts, the surface, seconds) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `parse3d reconstruct`.
@@ -59,6 +62,9 @@ pub struct ReconstructArgs {
     /// Poisson grid depth (4..=8).
     #[arg(long, default_value_t = 7)]
     pub depth: u32,
+    /// Print one JSON object (input count, the surface, seconds) instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 fn describe(s: &Surface) -> String {
@@ -70,6 +76,16 @@ fn describe(s: &Surface) -> String {
         "open"
     };
     format!("{} vertices, {} triangles, {shape}", s.mesh.positions.len(), s.mesh.triangles.len())
+}
+
+/// The surface's figures as JSON.
+fn surface_json(s: &Surface) -> serde_json::Value {
+    serde_json::json!({
+        "vertices": s.mesh.positions.len(),
+        "triangles": s.mesh.triangles.len(),
+        "closed": s.closed,
+        "planar": s.planar,
+    })
 }
 
 /// Runs `parse3d refine-cloud`.
@@ -84,12 +100,23 @@ pub fn run_refine(args: RefineArgs) -> anyhow::Result<()> {
     if let Some(mesh) = &args.mesh {
         save_mesh(&refined.surface.mesh, mesh)?;
     }
-    println!(
-        "{} points -> {} points in {secs:.3} s; surface: {}",
-        points.len(),
-        refined.points.len(),
-        describe(&refined.surface)
-    );
+    if args.json {
+        let doc = serde_json::json!({
+            "input_points": points.len(),
+            "points": refined.points.len(),
+            "surface": surface_json(&refined.surface),
+            "seconds": secs,
+            "output": args.output.display().to_string(),
+        });
+        println!("{doc}");
+    } else {
+        println!(
+            "{} points -> {} points in {secs:.3} s; surface: {}",
+            points.len(),
+            refined.points.len(),
+            describe(&refined.surface)
+        );
+    }
     Ok(())
 }
 
@@ -102,6 +129,16 @@ pub fn run_reconstruct(args: ReconstructArgs) -> anyhow::Result<()> {
     let surface = reconstruct(&points, &params).with_context(|| format!("reconstructing {}", args.input.display()))?;
     let secs = t.elapsed().as_secs_f64();
     save_mesh(&surface.mesh, &args.output)?;
-    println!("{} points -> {} in {secs:.3} s", points.len(), describe(&surface));
+    if args.json {
+        let doc = serde_json::json!({
+            "input_points": points.len(),
+            "surface": surface_json(&surface),
+            "seconds": secs,
+            "output": args.output.display().to_string(),
+        });
+        println!("{doc}");
+    } else {
+        println!("{} points -> {} in {secs:.3} s", points.len(), describe(&surface));
+    }
     Ok(())
 }

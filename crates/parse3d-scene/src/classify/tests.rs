@@ -3,19 +3,27 @@ use parse3d_core::{Image, Pinhole};
 
 use super::*;
 
-/// A 40 x 30 frame: colour `(x, y, 7)`, depth 2 m except a missing column 5.
-fn frame() -> (Image<u8>, Image<f32>, Pinhole) {
+/// A 40 x 30 frame whose pixel `(x, y)` has colour `color(x, y)` and depth `depth(x, y)`.
+fn frame_of(
+    color: impl Fn(usize, usize) -> [u8; 3],
+    depth: impl Fn(usize, usize) -> f32,
+) -> (Image<u8>, Image<f32>, Pinhole) {
     let (w, h) = (40, 30);
     let camera = Pinhole::new(50.0, 50.0, 19.5, 14.5, w, h).unwrap();
-    let mut color = Vec::with_capacity(w * h * 3);
-    let mut depth = Vec::with_capacity(w * h);
+    let mut c = Vec::with_capacity(w * h * 3);
+    let mut d = Vec::with_capacity(w * h);
     for y in 0..h {
         for x in 0..w {
-            color.extend([x as u8, y as u8, 7]);
-            depth.push(if x == 5 { 0.0 } else { 2.0 });
+            c.extend(color(x, y));
+            d.push(depth(x, y));
         }
     }
-    (Image::from_vec(w, h, 3, color).unwrap(), Image::from_vec(w, h, 1, depth).unwrap(), camera)
+    (Image::from_vec(w, h, 3, c).unwrap(), Image::from_vec(w, h, 1, d).unwrap(), camera)
+}
+
+/// A 40 x 30 frame: colour `(x, y, 7)`, depth 2 m except a missing column 5.
+fn frame() -> (Image<u8>, Image<f32>, Pinhole) {
+    frame_of(|x, y| [x as u8, y as u8, 7], |x, _| if x == 5 { 0.0 } else { 2.0 })
 }
 
 /// A level camera at 1.5 m looking along +y: world z = 1.5 − camera y.
@@ -160,18 +168,9 @@ fn the_crop_equals_the_training_scripts() {
     )
     .unwrap();
     assert_eq!(expected.shape, [CROP_CHANNELS, 16, 16]);
-    let (w, h) = (40, 30);
-    let camera = Pinhole::new(50.0, 50.0, 19.5, 14.5, w, h).unwrap();
-    let mut color = Vec::with_capacity(w * h * 3);
-    let mut depth = Vec::with_capacity(w * h);
-    for y in 0..h {
-        for x in 0..w {
-            color.extend([x as u8, (2 * y) as u8, 7]);
-            depth.push(if x == 5 { 0.0 } else { 1.0 + x as f32 / 40.0 });
-        }
-    }
-    let color = Image::from_vec(w, h, 3, color).unwrap();
-    let depth = Image::from_vec(w, h, 1, depth).unwrap();
+    let (color, depth, camera) =
+        frame_of(|x, y| [x as u8, (2 * y) as u8, 7], |x, _| if x == 5 { 0.0 } else { 1.0 + x as f32 / 40.0 });
+    let w = color.width();
     let crop = region_crop(&color, &depth, &camera, &level_pose(), &rect(3, 15, 8, 24, w), 16).unwrap();
     let d = crop.iter().zip(&expected.data).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     assert!(d < 1e-5, "max |diff| = {d}");

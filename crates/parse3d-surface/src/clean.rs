@@ -1,5 +1,7 @@
-//! Mesh cleaning after contouring: degenerate and duplicate faces, small components, unreferenced vertices;
-//! and a closedness test.
+//! Mesh cleaning after contouring: degenerate and duplicate faces, short edges (`collapse`), small
+//! components, unreferenced vertices; and a closedness test.
+
+mod collapse;
 
 use parse3d_core::TriMesh;
 use parse3d_core::mesh::components::remove_small_components;
@@ -14,11 +16,15 @@ pub struct CleanParams {
     /// (in `[0, 1]`; default 0.01: outliers leave debris of a few triangles, while thin parts of an object,
     /// such as chair legs, can come out as pieces of a few percent).
     pub min_component_fraction: f64,
+    /// Edges shorter than this fraction of the mean edge length are collapsed where that keeps the surface's
+    /// topology (in `[0, 1)`; 0 turns it off; default 0.2). A contour passing near a grid vertex leaves
+    /// slivers there; they ill-condition the smoothing's system (2–3 times its iterations) and carry no shape.
+    pub short_edge_ratio: f64,
 }
 
 impl Default for CleanParams {
     fn default() -> Self {
-        Self { min_component_fraction: 0.01 }
+        Self { min_component_fraction: 0.01, short_edge_ratio: 0.2 }
     }
 }
 
@@ -29,20 +35,26 @@ pub struct CleanReport {
     pub degenerate_triangles: usize,
     /// Triangles over the same three vertices as an earlier one (whatever their winding).
     pub duplicate_triangles: usize,
+    /// Short edges collapsed (each removes one vertex and the one or two triangles on the edge).
+    pub edges_collapsed: usize,
     /// Components removed for being small.
     pub components_removed: usize,
 }
 
-/// Removes degenerate triangles, duplicate triangles, then small components (and the vertices no triangle
-/// uses any more).
+/// Removes degenerate triangles and duplicate triangles, collapses short edges, then removes small
+/// components (and the vertices no triangle uses any more).
 ///
 /// # Errors
-/// [`SurfaceError::Core`] with `InvalidParameter` for `min_component_fraction` outside `[0, 1]`, and the
-/// errors of [`TriMesh::validate`] for an invalid mesh.
+/// [`SurfaceError::Core`] with `InvalidParameter` for `min_component_fraction` outside `[0, 1]` or
+/// `short_edge_ratio` outside `[0, 1)`, and the errors of [`TriMesh::validate`] for an invalid mesh.
 pub fn clean_mesh(mesh: &TriMesh, params: &CleanParams) -> Result<(TriMesh, CleanReport), SurfaceError> {
     let f = params.min_component_fraction;
     if !(0.0..=1.0).contains(&f) {
         return Err(SurfaceError::invalid("min_component_fraction", format!("expected a value in [0, 1], found {f}")));
+    }
+    let r = params.short_edge_ratio;
+    if !(0.0..1.0).contains(&r) {
+        return Err(SurfaceError::invalid("short_edge_ratio", format!("expected a value in [0, 1), found {r}")));
     }
     mesh.validate()?;
     let mut m =
@@ -63,11 +75,18 @@ pub fn clean_mesh(mesh: &TriMesh, params: &CleanParams) -> Result<(TriMesh, Clea
         i += 1;
         keep[i - 1]
     });
+    let edges_collapsed = if r > 0.0 && !m.triangles.is_empty() {
+        let positions: Vec<[f64; 3]> = m.positions.iter().map(|p| p.map(f64::from)).collect();
+        let min_length = r * crate::smooth::mean_edge_length(&positions, &m.triangles);
+        collapse::collapse_short_edges(&mut m, min_length as f32)
+    } else {
+        0
+    };
     let components = parse3d_core::mesh::components::connected_components(&m, false)?;
     let largest = components.triangle_counts.first().copied().unwrap_or(0);
     let min = ((f * largest as f64).ceil() as usize).max(1);
     let (cleaned, components_removed) = remove_small_components(&m, min, false)?;
-    Ok((cleaned, CleanReport { degenerate_triangles, duplicate_triangles, components_removed }))
+    Ok((cleaned, CleanReport { degenerate_triangles, duplicate_triangles, edges_collapsed, components_removed }))
 }
 
 fn sorted(mut t: [u32; 3]) -> [u32; 3] {

@@ -116,7 +116,8 @@ fn rescale_to_volume(x: &mut [[f64; 3]], tris: &[[u32; 3]], v0: f64) {
     x.par_iter_mut().for_each(|p| *p = [0, 1, 2].map(|d| c[d] + s * (p[d] - c[d])));
 }
 
-fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
+/// The mean length of the edges of `tris` (each inner edge counted twice) with vertex positions `x`.
+pub(crate) fn mean_edge_length(x: &[[f64; 3]], tris: &[[u32; 3]]) -> f64 {
     let sum: f64 =
         tris.par_iter().map(|t| (0..3).map(|e| dist(x[t[e] as usize], x[t[(e + 1) % 3] as usize])).sum::<f64>()).sum();
     sum / (3 * tris.len()) as f64

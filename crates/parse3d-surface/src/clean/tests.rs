@@ -25,9 +25,12 @@ fn cleaning_drops_degenerate_duplicate_and_small_pieces() {
     pos.extend([[9.0, 9.0, 9.0], [9.1, 9.0, 9.0], [9.0, 9.1, 9.0]]);
     tris.push([4, 5, 6]);
     let m = TriMesh::new(pos, tris).unwrap();
-    let (c, r) = clean_mesh(&m, &CleanParams { min_component_fraction: 0.5 }).unwrap();
-    assert_eq!(r, CleanReport { degenerate_triangles: 1, duplicate_triangles: 1, components_removed: 1 });
+    let (c, r) = clean_mesh(&m, &CleanParams { min_component_fraction: 0.5, ..Default::default() }).unwrap();
+    assert_eq!(
+        r,
+        CleanReport { degenerate_triangles: 1, duplicate_triangles: 1, edges_collapsed: 0, components_removed: 1 }
+    );
     assert_eq!((c.triangles.len(), c.positions.len()), (4, 4));
     assert!(is_closed(&c));
-    assert!(clean_mesh(&m, &CleanParams { min_component_fraction: 1.5 }).is_err());
+    assert!(clean_mesh(&m, &CleanParams { min_component_fraction: 1.5, ..Default::default() }).is_err());
 }

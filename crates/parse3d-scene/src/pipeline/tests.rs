@@ -254,3 +254,41 @@ fn a_classifier_restricts_the_classes_and_scores_by_eq_4_4() {
         Err(SceneError::Classifier { .. })
     ));
 }
+
+/// The whole-frame time with automatic regions (BENCHMARKS.md, "The whole scene parse"): 640x480 synthetic
+/// frames with the Kinect noise, the bundled default library (`Library::procedural(3, 0)`, 24 models), the camera
+/// pose given. Seeds from `PARSE3D_FRAME_SEEDS=A..B` (default 9700..9702); run in release:
+/// `cargo test --release -p parse3d-scene --lib whole_frame -- --ignored --nocapture`.
+#[test]
+#[ignore = "timing figure for BENCHMARKS.md; run in release"]
+fn whole_frame_time_with_automatic_regions() {
+    let seeds = std::env::var("PARSE3D_FRAME_SEEDS").ok().and_then(|s| {
+        let (a, b) = s.split_once("..")?;
+        Some(a.parse::<u64>().ok()?..b.parse::<u64>().ok()?)
+    });
+    let lib = Library::procedural(3, 0).unwrap();
+    let index = LibraryIndex::new(&lib).unwrap();
+    for seed in seeds.unwrap_or(9700..9702) {
+        let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
+        let start = std::time::Instant::now();
+        let parsed =
+            parse_scene(&scene.color, &scene.depth_m, &camera(&scene, true), None, &index, &SceneParams::default())
+                .unwrap();
+        let total = start.elapsed().as_secs_f64();
+        let t = parsed.times;
+        let (depth, _) = render_scene(&parsed, &index).unwrap();
+        println!(
+            "seed {seed}: {total:.2} s (frame {:.2}, proposals {:.2}, align {:.2}, compose {:.2}); {} regions, {} \
+             candidates, {} chosen, {:.3} of the valid depth explained within 10 %",
+            t.frame_layout_s,
+            t.proposals_s,
+            t.align_s,
+            t.compose_s,
+            parsed.regions.len(),
+            parsed.candidates.len(),
+            parsed.composition.objects.len(),
+            explained(&scene.depth_m, &depth)
+        );
+        assert!(total.is_finite() && !parsed.regions.is_empty());
+    }
+}

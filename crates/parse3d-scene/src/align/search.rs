@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 
 use super::cost::{CostParams, FittingCost};
-use super::region::Region;
+use super::region::{Region, Resolution};
 use crate::SceneError;
 use crate::library::index::{LibraryIndex, ModelEntry};
 use crate::library::stand_on_floor;
-use crate::render::DepthScratch;
+use crate::render::{DepthScratch, Faces};
 
 /// The parameters of [`super::align_region`]; the defaults are the seed's search.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,15 +24,35 @@ pub struct AlignParams {
     pub scales: [f64; 2],
     /// Models kept after the coarse search for ICP refinement (default 5).
     pub keep_models: usize,
+    /// The coarse-to-fine cascade: every pose of the grid is first scored on
+    /// the region's screening crop ([`super::CropParams::screen_side_px`]),
+    /// and only this many models, the best by their best screening pose, go
+    /// on to the full crop (default 8; at least [`AlignParams::keep_models`]
+    /// is used).
+    pub screen_models: usize,
+    /// Yaws of each screened-in model scored on the full crop, each at every
+    /// scale: its best by screening cost, and the yaw opposite the best
+    /// (default 5; [`AlignParams::yaws`] or more scores them all). With every
+    /// model and every yaw kept the screening is skipped.
+    pub screen_yaws: usize,
+    /// Scales screened: the first this many of [`AlignParams::scales`]
+    /// (default 1: the scales differ by a tenth, which the screening crop
+    /// barely resolves; the kept yaws are scored at every scale on the full
+    /// crop).
+    pub screen_scales: usize,
     /// ICP pairs farther apart than this are ignored, metres (default 0.15).
     pub icp_max_distance_m: f32,
     /// ICP iterations at most (default 15).
     pub icp_iterations: usize,
     /// Visible model points ICP registers (default 300).
     pub icp_points: usize,
-    /// Poses of each kept model refined by ICP and the local search: its best
-    /// yaws by coarse cost, one pose (the better scale) per yaw (default 3).
+    /// Poses of each kept model refined by ICP: its best yaws by coarse cost,
+    /// one pose (the better scale) per yaw (default 3), and the yaw opposite
+    /// its best.
     pub refine_poses: usize,
+    /// Poses given the local search after ICP: the best by their cost after
+    /// ICP, over every kept model (default 6; the others keep their ICP pose).
+    pub polish_poses: usize,
     /// First step of the local search over the floor position, metres
     /// (default 0.08, about half ICP's pairing distance: ICP has brought the model that near); the step halves down to [`AlignParams::polish_min_step_m`].
     pub polish_step_m: f64,
@@ -48,10 +68,14 @@ impl Default for AlignParams {
             yaws: 16,
             scales: [1.0, 0.9],
             keep_models: 5,
+            screen_models: 8,
+            screen_yaws: 5,
+            screen_scales: 1,
             icp_max_distance_m: 0.15,
             icp_iterations: 15,
             icp_points: 300,
             refine_poses: 3,
+            polish_poses: 6,
             polish_step_m: 0.08,
             polish_min_step_m: 0.01,
         }
@@ -67,9 +91,13 @@ impl AlignParams {
     pub fn validate(&self) -> Result<(), SceneError> {
         self.cost.validate()?;
         let counts = [("yaws", self.yaws), ("keep_models", self.keep_models), ("icp_iterations", self.icp_iterations)];
-        for (what, v) in
-            counts.into_iter().chain([("icp_points", self.icp_points), ("refine_poses", self.refine_poses)])
-        {
+        let more = [
+            ("icp_points", self.icp_points),
+            ("refine_poses", self.refine_poses),
+            ("screen_models", self.screen_models),
+            ("screen_yaws", self.screen_yaws),
+        ];
+        for (what, v) in counts.into_iter().chain(more) {
             if v == 0 {
                 return Err(SceneError::invalid(what, "expected at least 1, found 0"));
             }
@@ -151,41 +179,134 @@ pub(super) fn search(
     candidates: &[usize],
     params: &AlignParams,
 ) -> Result<Vec<Alignment>, SceneError> {
-    let per_model = params.yaws * params.scales.len();
-    let coarse: Vec<Pose> = (0..candidates.len() * per_model)
+    let jobs = screen(region, index, candidates, params)?;
+    let coarse: Vec<Pose> = jobs
         .into_par_iter()
-        .map_init(DepthScratch::default, |scratch, g| {
-            let (c, y, s) = (g / per_model, (g % per_model) / params.scales.len(), g % params.scales.len());
-            let entry = &index.entries[candidates[c]];
-            let yaw = std::f64::consts::TAU * y as f64 / params.yaws as f64;
-            let scale = base_scale(region, index, entry) * params.scales[s];
-            coarse_pose(region, index, (c, entry), yaw, scale, params, scratch)
+        .map_init(DepthScratch::default, |scratch, (c, y, s)| {
+            grid_pose(region, index, candidates, (c, y, s), (Resolution::Full, params.icp_points), params, scratch)
         })
         .collect::<Result<_, _>>()?;
-    // The best pose of every candidate, then the best candidates.
-    let poses_of = |c: usize| &coarse[c * per_model..(c + 1) * per_model];
-    let mut ranked: Vec<(usize, f64)> = (0..candidates.len())
-        .map(|c| (c, poses_of(c).iter().map(|p| p.cost.total).fold(f64::INFINITY, f64::min)))
+    // The poses of every candidate (contiguous: the jobs come candidate by candidate), its best, then the best candidates.
+    let mut ranges: Vec<(usize, std::ops::Range<usize>)> = Vec::new();
+    for (k, p) in coarse.iter().enumerate() {
+        match ranges.last_mut() {
+            Some((c, r)) if *c == p.candidate => r.end = k + 1,
+            _ => ranges.push((p.candidate, k..k + 1)),
+        }
+    }
+    let best_cost =
+        |r: &std::ops::Range<usize>| coarse[r.clone()].iter().map(|p| p.cost.total).fold(f64::INFINITY, f64::min);
+    let mut ranked: Vec<(usize, std::ops::Range<usize>, f64)> = ranges
+        .into_iter()
+        .map(|(c, r)| {
+            let b = best_cost(&r);
+            (c, r, b)
+        })
         .collect();
-    ranked.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    ranked.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
     ranked.truncate(params.keep_models);
     // The region's ICP target (its kd-tree) is built once and shared by every refined pose.
     let target = IcpTarget::new(&region.points)?;
-    let kept: Vec<&Pose> = ranked.iter().flat_map(|&(c, _)| best_yaws(poses_of(c), params.refine_poses)).collect();
-    let refined: Vec<Pose> = kept
+    let kept: Vec<&Pose> =
+        ranked.iter().flat_map(|(_, r, _)| best_yaws(&coarse[r.clone()], params.refine_poses)).collect();
+    let mut refined: Vec<Pose> = kept
         .par_iter()
         .map_init(DepthScratch::default, |scratch, p| refine(region, index, candidates, &target, p, params, scratch))
         .collect::<Result<_, _>>()?;
+    // The local search, on the best poses after ICP.
+    let mut order: Vec<usize> = (0..refined.len()).collect();
+    order.sort_by(|&a, &b| refined[a].cost.total.total_cmp(&refined[b].cost.total).then(a.cmp(&b)));
+    let mut polished = vec![false; refined.len()];
+    for &k in order.iter().take(params.polish_poses) {
+        polished[k] = true;
+    }
+    refined.par_iter_mut().zip(polished).filter(|(_, p)| *p).try_for_each_init(
+        DepthScratch::default,
+        |scratch, (p, _)| {
+            let entry = &index.entries[candidates[p.candidate]];
+            polish(region, entry, shape(index, entry), p, params, scratch)
+        },
+    )?;
     let mut out = Vec::with_capacity(ranked.len());
-    for &(c, _) in &ranked {
-        let best = refined.iter().filter(|p| p.candidate == c).min_by(|a, b| a.cost.total.total_cmp(&b.cost.total));
-        let before = poses_of(c).iter().min_by(|a, b| a.cost.total.total_cmp(&b.cost.total));
+    for (c, r, _) in &ranked {
+        let best = refined.iter().filter(|p| p.candidate == *c).min_by(|a, b| a.cost.total.total_cmp(&b.cost.total));
+        let before = coarse[r.clone()].iter().min_by(|a, b| a.cost.total.total_cmp(&b.cost.total));
         if let (Some(best), Some(before)) = (best, before) {
-            out.push(alignment(index, candidates[c], best, before.cost));
+            out.push(alignment(index, candidates[*c], best, before.cost));
         }
     }
     out.sort_by(|a, b| a.cost.total.total_cmp(&b.cost.total).then(a.entry.cmp(&b.entry)));
     Ok(out)
+}
+
+/// The grid poses `(candidate, yaw, scale)` (indices) to score on the full
+/// crop, candidate by candidate: the screening stage of the cascade
+/// ([`AlignParams::screen_models`], [`AlignParams::screen_yaws`]). Every pose
+/// of the grid is scored on the screening crop; the best models by their best
+/// pose are kept, and of each its best yaws and the yaw opposite the best.
+fn screen(
+    region: &Region,
+    index: &LibraryIndex<'_>,
+    candidates: &[usize],
+    params: &AlignParams,
+) -> Result<Vec<(usize, usize, usize)>, SceneError> {
+    let (n_yaws, n_scales) = (params.yaws, params.scales.len());
+    let per_model = n_yaws * n_scales;
+    let keep_models = params.screen_models.max(params.keep_models);
+    let every = |c: usize| (0..per_model).map(move |g| (c, g / n_scales, g % n_scales));
+    if keep_models >= candidates.len() && params.screen_yaws >= n_yaws {
+        return Ok((0..candidates.len()).flat_map(every).collect());
+    }
+    // The screened scales: the first `screen_scales` of the grid's.
+    let ns = params.screen_scales.clamp(1, n_scales);
+    let screened = n_yaws * ns;
+    let costs: Vec<f64> = (0..candidates.len() * screened)
+        .into_par_iter()
+        .map_init(DepthScratch::default, |scratch, g| {
+            let job = (g / screened, (g % screened) / ns, g % ns);
+            let pose = grid_pose(region, index, candidates, job, (Resolution::Screen, 0), params, scratch)?;
+            Ok(pose.cost.total)
+        })
+        .collect::<Result<_, SceneError>>()?;
+    // Per candidate and yaw, the better screened scale's cost.
+    let yaw_cost = |c: usize, y: usize| {
+        costs[c * screened + y * ns..c * screened + (y + 1) * ns].iter().copied().fold(f64::INFINITY, f64::min)
+    };
+    let mut models: Vec<(usize, f64)> =
+        (0..candidates.len()).map(|c| (c, (0..n_yaws).map(|y| yaw_cost(c, y)).fold(f64::INFINITY, f64::min))).collect();
+    models.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    models.truncate(keep_models);
+    models.sort_by_key(|m| m.0);
+    let mut jobs = Vec::new();
+    for (c, _) in models {
+        let mut yaws: Vec<usize> = (0..n_yaws).collect();
+        yaws.sort_by(|&a, &b| yaw_cost(c, a).total_cmp(&yaw_cost(c, b)).then(a.cmp(&b)));
+        let opposite = (yaws[0] + n_yaws / 2) % n_yaws;
+        yaws.truncate(params.screen_yaws);
+        if !yaws.contains(&opposite) {
+            yaws.push(opposite);
+        }
+        yaws.sort_unstable();
+        jobs.extend(yaws.into_iter().flat_map(|y| (0..n_scales).map(move |s| (c, y, s))));
+    }
+    Ok(jobs)
+}
+
+/// The coarse pose of grid point `(candidate, yaw, scale)` (indices), rendered at `resolution` with up to
+/// `keep_points` ICP points.
+fn grid_pose(
+    region: &Region,
+    index: &LibraryIndex<'_>,
+    candidates: &[usize],
+    (c, y, s): (usize, usize, usize),
+    render: (Resolution, usize),
+    params: &AlignParams,
+    scratch: &mut DepthScratch,
+) -> Result<Pose, SceneError> {
+    let entry = &index.entries[candidates[c]];
+    let yaw = TAU * y as f64 / params.yaws as f64;
+    let scale = base_scale(region, index, entry) * params.scales[s];
+    coarse_pose(region, index, (c, entry), (yaw, scale), render, params, scratch)
 }
 
 /// The `n` best yaws of one model's coarse poses, each with its better scale,
@@ -227,19 +348,20 @@ fn coarse_pose(
     region: &Region,
     index: &LibraryIndex<'_>,
     (candidate, entry): (usize, &ModelEntry),
-    yaw: f64,
-    scale: f64,
+    (yaw, scale): (f64, f64),
+    (resolution, keep_points): (Resolution, usize),
     params: &AlignParams,
     scratch: &mut DepthScratch,
 ) -> Result<Pose, SceneError> {
-    let mesh = &index.library.models[entry.model].mesh;
+    let mesh = shape(index, entry);
     let start = start_position(region, entry, yaw, scale);
-    let first = region.render_pose(mesh, &place(entry, yaw, scale, start), &params.cost, 0, scratch)?;
+    let first = region.render_pose(mesh, &place(entry, yaw, scale, start), &params.cost, (resolution, 0), scratch)?;
     let at = match first.centroid {
         Some(c) => [start[0] + region.centroid[0] - c[0], start[1] + region.centroid[1] - c[1]],
         None => start,
     };
-    let second = region.render_pose(mesh, &place(entry, yaw, scale, at), &params.cost, params.icp_points, scratch)?;
+    let second =
+        region.render_pose(mesh, &place(entry, yaw, scale, at), &params.cost, (resolution, keep_points), scratch)?;
     Ok(Pose { candidate, yaw, scale, at, cost: second.cost, points: second.points })
 }
 /// Where the coarse search first stands the model: the region's centroid is
@@ -265,7 +387,7 @@ fn start_position(region: &Region, entry: &ModelEntry, yaw: f64, scale: f64) -> 
 /// vertical and translating ([`IcpMode::TranslationYaw`]: the model stays
 /// upright and on the floor, so only the turn and the horizontal part of the
 /// move apply; the coarse grid's yaw steps of 22.5° leave up to 11° for it to
-/// take up). The better of the two poses is kept, then [`polish`]ed.
+/// take up). The better of the two poses is kept.
 fn refine(
     region: &Region,
     index: &LibraryIndex<'_>,
@@ -288,7 +410,7 @@ fn refine(
         initial: Matrix4::identity(),
     };
     let entry = &index.entries[candidates[pose.candidate]];
-    let mesh = &index.library.models[entry.model].mesh;
+    let mesh = shape(index, entry);
     // Too few correspondences: the coarse pose stands.
     if let Ok(fit) = target.align(&pose.points, &icp) {
         // The anchor, on the floor at `at`, moves as every model point does.
@@ -300,7 +422,7 @@ fn refine(
         let yaw = pose.yaw + t[(1, 0)].atan2(t[(0, 0)]);
         // An ICP move below a millimetre and a tenth of a degree leaves the render, and so the cost, as it was.
         if (at[0] - pose.at[0]).hypot(at[1] - pose.at[1]) > 1e-3 || (yaw - pose.yaw).abs() > 1.7e-3 {
-            let moved = region.render_pose(mesh, &place(entry, yaw, pose.scale, at), &params.cost, 0, scratch)?;
+            let moved = region.render_pose(mesh, &place(entry, yaw, pose.scale, at), &params.cost, FULL, scratch)?;
             if moved.cost.total < pose.cost.total {
                 out.at = at;
                 out.yaw = yaw;
@@ -308,7 +430,6 @@ fn refine(
             }
         }
     }
-    polish(region, entry, mesh, &mut out, params, scratch)?;
     Ok(out)
 }
 
@@ -321,7 +442,7 @@ fn refine(
 fn polish(
     region: &Region,
     entry: &ModelEntry,
-    mesh: &parse3d_core::TriMesh,
+    mesh: (&parse3d_core::TriMesh, Faces),
     pose: &mut Pose,
     params: &AlignParams,
     scratch: &mut DepthScratch,
@@ -332,7 +453,8 @@ fn polish(
             let mut moved = false;
             for d in [[step, 0.0], [-step, 0.0], [0.0, step], [0.0, -step]] {
                 let at = [pose.at[0] + d[0], pose.at[1] + d[1]];
-                let c = region.render_pose(mesh, &place(entry, pose.yaw, pose.scale, at), &params.cost, 0, scratch)?;
+                let c =
+                    region.render_pose(mesh, &place(entry, pose.yaw, pose.scale, at), &params.cost, FULL, scratch)?;
                 if c.cost.total < pose.cost.total {
                     pose.at = at;
                     pose.cost = c.cost;
@@ -347,6 +469,15 @@ fn polish(
     }
     Ok(())
 }
+
+/// The mesh of `entry` and the faces alignment renders of it: the front ones
+/// of a closed, outward-wound mesh ([`ModelEntry::closed`]).
+fn shape<'a>(index: &LibraryIndex<'a>, entry: &ModelEntry) -> (&'a parse3d_core::TriMesh, Faces) {
+    (&index.library.models[entry.model].mesh, if entry.closed { Faces::Front } else { Faces::Both })
+}
+
+/// A render on the full crop without ICP points.
+const FULL: (Resolution, usize) = (Resolution::Full, 0);
 
 /// Sweeps of the four moves per step of [`polish`] at most, which bounds a
 /// pose's renders at 8 per step: a sweep moves by up to one step per axis,

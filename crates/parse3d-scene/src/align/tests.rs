@@ -119,6 +119,37 @@ fn the_true_pose_costs_least_on_a_synthetic_scene() {
 
 #[test]
 fn objects_of_twenty_synthetic_scenes_are_aligned() {
+    let (good, total, seconds) = twenty_scenes(&AlignParams::default(), true);
+    let fraction = good as f64 / total as f64;
+    println!(
+        "aligned within 10 cm / 15°: {good} of {total} objects ({:.1} %), {:.1} ms per object",
+        100.0 * fraction,
+        1e3 * seconds / total as f64
+    );
+    assert!(total >= 60, "only {total} objects");
+    // Measured 81.7 % (89 of 109) with ICP turning about the vertical (78.9 % with translation-only ICP, 76.1 %
+    // before the local search); the issue aims at 85 %.
+    assert!(fraction >= 0.79, "{good} of {total}");
+}
+
+#[test]
+#[ignore = "ablation"]
+fn ablation() {
+    let v: Vec<usize> = std::env::var("ABL").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
+    let p = AlignParams {
+        screen_models: v[0],
+        screen_yaws: v[1],
+        polish_poses: v[2],
+        screen_scales: v[3],
+        icp_points: v[4],
+        ..Default::default()
+    };
+    let (good, total, seconds) = twenty_scenes(&p, false);
+    println!("ABL {v:?}: {good} of {total}, {:.1} ms per object", 1e3 * seconds / total as f64);
+}
+
+/// Seeds 500–519 aligned with `params`: objects within 10 cm / 15°, objects, seconds aligning.
+fn twenty_scenes(params: &AlignParams, verbose: bool) -> (usize, usize, f64) {
     let (mut good, mut total, mut seconds) = (0usize, 0usize, 0.0f64);
     for seed in 500..520 {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
@@ -131,7 +162,7 @@ fn objects_of_twenty_synthetic_scenes_are_aligned() {
             let region = Region::new(&scene.depth_m, &scene.view, &mask, &CropParams::default()).unwrap();
             let candidates = index.of_class(&object.class);
             let start = Instant::now();
-            let best = &align_region(&region, &index, &candidates, &AlignParams::default()).unwrap()[0];
+            let best = &align_region(&region, &index, &candidates, params).unwrap()[0];
             seconds += start.elapsed().as_secs_f64();
             let entry = &index.entries[object.model];
             let (yaw, _) = true_pose(object, entry);
@@ -141,7 +172,7 @@ fn objects_of_twenty_synthetic_scenes_are_aligned() {
             );
             let yaw_err = yaw_error(best.yaw_rad, yaw, entry.yaw_symmetry).to_degrees();
             let ok = dist <= 0.10 && yaw_err <= 15.0;
-            if !ok {
+            if !ok && verbose {
                 let truth = region
                     .fitting_cost(&index.model(object.model).mesh, &object.world_from_model, &CostParams::RUN_TIME)
                     .unwrap();
@@ -161,16 +192,7 @@ fn objects_of_twenty_synthetic_scenes_are_aligned() {
             total += 1;
         }
     }
-    let fraction = good as f64 / total as f64;
-    println!(
-        "aligned within 10 cm / 15°: {good} of {total} objects ({:.1} %), {:.1} ms per object",
-        100.0 * fraction,
-        1e3 * seconds / total as f64
-    );
-    assert!(total >= 60, "only {total} objects");
-    // Measured 81.7 % (89 of 109) with ICP turning about the vertical (78.9 % with translation-only ICP, 76.1 %
-    // before the local search); the issue aims at 85 %.
-    assert!(fraction >= 0.79, "{good} of {total}");
+    (good, total, seconds)
 }
 
 #[test]

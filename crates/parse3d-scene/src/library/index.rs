@@ -7,6 +7,9 @@
 //! its yaw symmetry. The mesh itself is what alignment renders; it stays in
 //! the library, which the index borrows, so nothing is copied.
 //!
+//! **Closed meshes.** A model whose mesh is closed and wound outward
+//! ([`closed_outward`]) is rendered by its front faces alone.
+//!
 //! **Yaw symmetry.** A model whose vertices map onto its vertices under a turn
 //! of `360°/n` about the vertical axis through its footprint centre has yaw
 //! symmetry `n`; alignment cannot tell such yaws apart and evaluation accepts
@@ -17,7 +20,10 @@
 //! symmetric, [`ANY_YAW`]: every yaw fits it.
 
 use parse3d_cloud::kdtree::KdTree;
+use parse3d_core::TriMesh;
 use parse3d_core::geometry::vec3::{self, Vec3};
+use parse3d_core::mesh::components::{connected_components, select_triangles};
+use parse3d_core::mesh::transform::signed_volume;
 
 use super::{Library, LibraryModel};
 use crate::SceneError;
@@ -50,6 +56,10 @@ pub struct ModelEntry {
     pub anchor: Vec3,
     /// Yaw symmetry order: 1 (none), 2, 4 or 8, or [`ANY_YAW`] (see the module docs).
     pub yaw_symmetry: u32,
+    /// Whether the mesh is closed and wound outward, every connected piece of
+    /// it ([`closed_outward`]): alignment then renders its front faces only
+    /// ([`Faces::Front`](crate::render::Faces::Front)), the same depth at about half the work.
+    pub closed: bool,
 }
 
 impl ModelEntry {
@@ -119,6 +129,23 @@ fn entry(k: usize, m: &LibraryModel) -> Result<ModelEntry, SceneError> {
         normalised_size: vec3::scale(size, 1.0 / size[2]),
         anchor,
         yaw_symmetry: yaw_symmetry(m, [anchor[0], anchor[1]], vec3::norm(size)),
+        closed: closed_outward(&m.mesh),
+    })
+}
+
+/// Whether `mesh` is closed and consistently oriented
+/// ([`parse3d_surface::clean::is_closed`]) with every connected piece
+/// enclosing a positive volume (its triangles wind counter-clockwise seen
+/// from outside, CONVENTIONS.md "Meshes"). Seen from outside such a mesh,
+/// the nearest surface along any ray faces the camera.
+pub fn closed_outward(mesh: &TriMesh) -> bool {
+    if !parse3d_surface::clean::is_closed(mesh) {
+        return false;
+    }
+    let Ok(pieces) = connected_components(mesh, false) else { return false };
+    (0..pieces.triangle_counts.len()).all(|k| {
+        let keep: Vec<bool> = pieces.labels.iter().map(|&l| l as usize == k).collect();
+        signed_volume(&select_triangles(mesh, &keep)) > 0.0
     })
 }
 

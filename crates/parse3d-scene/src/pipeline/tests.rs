@@ -268,12 +268,19 @@ fn whole_frame_time_with_automatic_regions() {
     });
     let lib = Library::procedural(3, 0).unwrap();
     let index = LibraryIndex::new(&lib).unwrap();
+    let mut params = SceneParams::default();
+    if let Ok(a) = std::env::var("ABL") {
+        let v: Vec<usize> = a.split(',').map(|x| x.parse().unwrap()).collect();
+        params.align.screen_models = v[0];
+        params.align.screen_yaws = v[1];
+        params.align.polish_poses = v[2];
+        params.align.screen_scales = v[3];
+        params.align.icp_points = v[4];
+    }
     for seed in seeds.unwrap_or(9700..9702) {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
         let start = std::time::Instant::now();
-        let parsed =
-            parse_scene(&scene.color, &scene.depth_m, &camera(&scene, true), None, &index, &SceneParams::default())
-                .unwrap();
+        let parsed = parse_scene(&scene.color, &scene.depth_m, &camera(&scene, true), None, &index, &params).unwrap();
         let total = start.elapsed().as_secs_f64();
         let t = parsed.times;
         let (depth, _) = render_scene(&parsed, &index).unwrap();

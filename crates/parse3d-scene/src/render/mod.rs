@@ -37,7 +37,7 @@ mod raster;
 mod scratch;
 
 pub use camera::{Camera, CameraJson, EquirectView, PinholeView};
-pub use scratch::DepthScratch;
+pub use scratch::{DepthScratch, Faces};
 
 use parse3d_core::{Image, TriMesh};
 

@@ -238,13 +238,32 @@ fn equirect_bounds(v: [[f64; 3]; 3], c: &[[f64; 3]; 3], w: usize, h: usize) -> O
     }
 }
 
-pub(super) fn setup(v: [[f64; 3]; 3], mesh: u32, tri: u32, camera: &Camera) -> Option<Setup> {
+/// Triangles `setup` skips by the sign of `d = a · (b × c)` (corners in the
+/// camera frame): `d < 0` when the triangle winds counter-clockwise seen from
+/// the camera, i.e. faces it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum Cull {
+    /// None.
+    None,
+    /// Those with `d > 0`.
+    Positive,
+    /// Those with `d < 0`.
+    Negative,
+}
+
+pub(super) fn setup(v: [[f64; 3]; 3], mesh: u32, tri: u32, camera: &Camera, cull: Cull) -> Option<Setup> {
     let [a, b, c] = v;
-    let mut e = [cross(a, b), cross(b, c), cross(c, a)];
-    let mut d = dot(a, e[1]);
-    if d == 0.0 || !d.is_finite() {
+    let e1 = cross(b, c);
+    let mut d = dot(a, e1);
+    let culled = match cull {
+        Cull::None => false,
+        Cull::Positive => d > 0.0,
+        Cull::Negative => d < 0.0,
+    };
+    if culled || d == 0.0 || !d.is_finite() {
         return None;
     }
+    let mut e = [cross(a, b), e1, cross(c, a)];
     let flipped = d < 0.0;
     if flipped {
         e = [neg(e[0]), neg(e[1]), neg(e[2])];
@@ -269,7 +288,7 @@ fn setups(meshes: &[&TriMesh], camera: &Camera) -> Vec<Setup> {
             .enumerate()
             .filter_map(|(ti, t)| {
                 let v = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
-                setup(v, mi as u32, ti as u32, camera)
+                setup(v, mi as u32, ti as u32, camera, Cull::None)
             })
             .collect();
         if all.is_empty() {

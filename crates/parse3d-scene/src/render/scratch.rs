@@ -9,9 +9,20 @@ use parse3d_core::geometry::transform::{check_affine, transform_point};
 use parse3d_core::geometry::vec3::from_f32;
 use parse3d_core::{Pinhole, TriMesh};
 
-use super::raster::{Rays, Setup, draw_band, setup};
+use super::raster::{Cull, Rays, Setup, draw_band, setup};
 use super::{Camera, NO_HIT, PinholeView};
 use crate::SceneError;
+
+/// Which triangles [`DepthScratch::render_depth_faces`] draws.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Faces {
+    /// Every triangle.
+    #[default]
+    Both,
+    /// Those facing the camera (counter-clockwise seen from it); for closed,
+    /// outward-wound meshes.
+    Front,
+}
 
 /// Reusable buffers for [`DepthScratch::render_depth`]; see the module docs.
 #[derive(Default)]
@@ -53,7 +64,32 @@ impl DepthScratch {
         view: &PinholeView,
         camera_from_mesh: &Matrix4<f64>,
     ) -> Result<&[f32], SceneError> {
-        self.draw(mesh, view, camera_from_mesh)?;
+        self.render_depth_faces(mesh, view, camera_from_mesh, Faces::Both)
+    }
+
+    /// [`DepthScratch::render_depth`] drawing only the triangles of `faces`.
+    /// [`Faces::Front`] is for a closed mesh whose triangles wind
+    /// counter-clockwise seen from outside (CONVENTIONS.md, "Meshes"): seen
+    /// from outside, the nearest surface along every ray faces the camera, so
+    /// the depth is that of [`Faces::Both`] at about half the work. A mirroring
+    /// `camera_from_mesh` (negative determinant) is accounted for.
+    ///
+    /// # Errors
+    /// Those of [`DepthScratch::render_depth`].
+    pub fn render_depth_faces(
+        &mut self,
+        mesh: &TriMesh,
+        view: &PinholeView,
+        camera_from_mesh: &Matrix4<f64>,
+        faces: Faces,
+    ) -> Result<&[f32], SceneError> {
+        let cull = match faces {
+            Faces::Both => Cull::None,
+            // Corners wound counter-clockwise seen from the camera give `d < 0` (`raster::Cull`); a mirror swaps it.
+            Faces::Front if camera_from_mesh.fixed_view::<3, 3>(0, 0).determinant() < 0.0 => Cull::Negative,
+            Faces::Front => Cull::Positive,
+        };
+        self.draw(mesh, view, camera_from_mesh, cull)?;
         self.depth.clear();
         self.depth.extend(self.near.iter().zip(&self.win).map(|(&z, &s)| if s == NO_HIT { 0.0 } else { z }));
         Ok(&self.depth)
@@ -72,7 +108,7 @@ impl DepthScratch {
         view: &PinholeView,
         camera_from_mesh: &Matrix4<f64>,
     ) -> Result<(&[f32], &[f32]), SceneError> {
-        self.draw(mesh, view, camera_from_mesh)?;
+        self.draw(mesh, view, camera_from_mesh, Cull::None)?;
         self.depth.clear();
         self.depth.extend(self.near.iter().zip(&self.win).map(|(&z, &s)| if s == NO_HIT { 0.0 } else { z }));
         for (f, &s) in self.far.iter_mut().zip(&self.win) {
@@ -84,7 +120,13 @@ impl DepthScratch {
     }
 
     /// Rasterises `mesh` into the near, far and winner buffers.
-    fn draw(&mut self, mesh: &TriMesh, view: &PinholeView, camera_from_mesh: &Matrix4<f64>) -> Result<(), SceneError> {
+    fn draw(
+        &mut self,
+        mesh: &TriMesh,
+        view: &PinholeView,
+        camera_from_mesh: &Matrix4<f64>,
+        cull: Cull,
+    ) -> Result<(), SceneError> {
         let view = PinholeView { world_from_camera: Matrix4::identity(), ..*view };
         view.validate()?;
         mesh.validate()?;
@@ -100,7 +142,7 @@ impl DepthScratch {
         self.setups.clear();
         for (ti, t) in mesh.triangles.iter().enumerate() {
             let v = [self.verts[t[0] as usize], self.verts[t[1] as usize], self.verts[t[2] as usize]];
-            if let Some(s) = setup(v, 0, ti as u32, &camera) {
+            if let Some(s) = setup(v, 0, ti as u32, &camera, cull) {
                 self.setups.push(s);
             }
         }

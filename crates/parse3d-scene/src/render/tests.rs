@@ -351,3 +351,29 @@ fn sampled_view_sees_the_rays_of_its_pixels() {
     }
     assert!(view.sampled([0, 0], 0, (10, 10)).is_err());
 }
+
+#[test]
+fn front_faces_of_closed_meshes_give_the_same_depth() {
+    // Two overlapping outward-wound boxes, turned, scaled and moved in front of the camera, mirrored or not.
+    let mut mesh = cuboid([-0.4, -0.3, -0.2], [0.3, 0.2, 0.4]);
+    mesh.append(&cuboid([0.0, -0.5, 0.1], [0.6, 0.1, 0.7]));
+    let view = PinholeView::new(Pinhole::new(60.0, 62.0, 31.0, 22.0, 64, 48).unwrap());
+    let mut scratch = DepthScratch::default();
+    for (k, mirror) in [(0, 1.0), (1, 1.0), (2, -1.0)] {
+        let r = Rotation3::from_euler_angles(0.4 * k as f64, -0.3, 0.7).to_homogeneous();
+        let flip = Matrix4::new_nonuniform_scaling(&Vector3::new(mirror, 1.0, 1.0));
+        let m =
+            Matrix4::new_translation(&Vector3::new(0.1, -0.1, 2.5 + k as f64)) * r * flip * Matrix4::new_scaling(1.2);
+        let both = scratch.render_depth(&mesh, &view, &m).unwrap().to_vec();
+        let front = scratch.render_depth_faces(&mesh, &view, &m, Faces::Front).unwrap();
+        assert!(both.iter().filter(|&&d| d > 0.0).count() > 100);
+        assert_eq!(front, &both[..], "pose {k}");
+    }
+    // Seen through an inward-wound mesh, the front faces are the far ones: culling shows.
+    let inward =
+        TriMesh::new(mesh.positions.clone(), mesh.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect()).unwrap();
+    let m = Matrix4::new_translation(&Vector3::new(0.0, 0.0, 3.0));
+    let both = scratch.render_depth(&inward, &view, &m).unwrap().to_vec();
+    let front = scratch.render_depth_faces(&inward, &view, &m, Faces::Front).unwrap();
+    assert!(front.iter().zip(&both).any(|(f, b)| *f > *b + 0.1), "the back faces were drawn");
+}

@@ -119,7 +119,7 @@ fn the_true_pose_costs_least_on_a_synthetic_scene() {
 
 #[test]
 fn objects_of_twenty_synthetic_scenes_are_aligned() {
-    let (good, total, seconds) = twenty_scenes(&AlignParams::default(), true);
+    let (good, total, seconds) = twenty_scenes(&AlignParams::default(), &CropParams::default(), true);
     let fraction = good as f64 / total as f64;
     println!(
         "aligned within 10 cm / 15°: {good} of {total} objects ({:.1} %), {:.1} ms per object",
@@ -144,12 +144,13 @@ fn ablation() {
         icp_points: v[4],
         ..Default::default()
     };
-    let (good, total, seconds) = twenty_scenes(&p, false);
+    let crop = CropParams { max_side_px: v[5], screen_side_px: v[6], ..Default::default() };
+    let (good, total, seconds) = twenty_scenes(&p, &crop, false);
     println!("ABL {v:?}: {good} of {total}, {:.1} ms per object", 1e3 * seconds / total as f64);
 }
 
 /// Seeds 500–519 aligned with `params`: objects within 10 cm / 15°, objects, seconds aligning.
-fn twenty_scenes(params: &AlignParams, verbose: bool) -> (usize, usize, f64) {
+fn twenty_scenes(params: &AlignParams, crop: &CropParams, verbose: bool) -> (usize, usize, f64) {
     let (mut good, mut total, mut seconds) = (0usize, 0usize, 0.0f64);
     for seed in 500..520 {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
@@ -159,7 +160,7 @@ fn twenty_scenes(params: &AlignParams, verbose: bool) -> (usize, usize, f64) {
         lib.models = scene.models.iter().cloned().chain(others).collect();
         let index = LibraryIndex::new(&lib).unwrap();
         for (object, mask) in regions(&scene, 1500) {
-            let region = Region::new(&scene.depth_m, &scene.view, &mask, &CropParams::default()).unwrap();
+            let region = Region::new(&scene.depth_m, &scene.view, &mask, crop).unwrap();
             let candidates = index.of_class(&object.class);
             let start = Instant::now();
             let best = &align_region(&region, &index, &candidates, params).unwrap()[0];

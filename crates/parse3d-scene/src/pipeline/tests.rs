@@ -1,4 +1,5 @@
 use parse3d_core::geometry::transform::{invert_rigid, transform_point};
+use parse3d_core::geometry::vec3::Vec3;
 use parse3d_core::{CoreError, Image};
 
 use super::output::{overlay, render_scene, write_scene};
@@ -276,6 +277,8 @@ fn whole_frame_time_with_automatic_regions() {
         params.align.polish_poses = v[2];
         params.align.screen_scales = v[3];
         params.align.icp_points = v[4];
+        params.crop.max_side_px = v[5];
+        params.crop.screen_side_px = v[6];
     }
     for seed in seeds.unwrap_or(9700..9702) {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
@@ -298,4 +301,92 @@ fn whole_frame_time_with_automatic_regions() {
         );
         assert!(total.is_finite() && !parsed.regions.is_empty());
     }
+}
+
+/// The search without the coarse-to-fine cascade: every pose of the grid on the full crop, every refined pose
+/// polished (the search before the cascade; front-face rendering of closed models gives the same depth).
+fn without_cascade() -> SceneParams {
+    let mut p = SceneParams::default();
+    p.align.screen_models = usize::MAX;
+    p.align.screen_yaws = p.align.yaws;
+    p.align.screen_scales = p.align.scales.len();
+    p.align.polish_poses = usize::MAX;
+    p
+}
+
+/// `benches/scene_eval.sh`'s GT-region figures in process, with and without the cascade on the same scenes
+/// (BENCHMARKS.md): held-out seeds `PARSE3D_EVAL_SEEDS=A..B` (default 9700..9710), 640x480, each scene's library
+/// its true models among 5 procedural models per class (seed 4242, metric), the camera pose given; objects with
+/// ≥ 300 visible pixels within 10 cm (bounding-box centre) and 15° (yaw, no symmetry), and the occupancy measures
+/// of `eval`. Run in release: `cargo test --release -p parse3d-scene --lib held_out -- --ignored --nocapture`.
+#[test]
+#[ignore = "accuracy figure for BENCHMARKS.md; run in release"]
+fn held_out_scenes_with_gt_regions_with_and_without_the_cascade() {
+    use crate::eval::{EvalParams, Evaluator, SceneDescription, SceneMetrics};
+    let seeds = std::env::var("PARSE3D_EVAL_SEEDS").ok().and_then(|s| {
+        let (a, b) = s.split_once("..")?;
+        Some(a.parse::<u64>().ok()?..b.parse::<u64>().ok()?)
+    });
+    let lib5 = Library::procedural(5, 4242).unwrap();
+    let variants = [("without the cascade", without_cascade()), ("with the cascade", SceneParams::default())];
+    let (mut metrics, mut ok, mut total, mut align_s) = (vec![Vec::new(); 2], [0usize; 2], 0usize, [0.0f64; 2]);
+    let dir = tempfile::tempdir().unwrap();
+    for seed in seeds.unwrap_or(9700..9710) {
+        let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
+        let mut lib = lib5.clone();
+        lib.models.extend(scene.models.iter().cloned());
+        let index = LibraryIndex::new(&lib).unwrap();
+        let gt_dir = dir.path().join(format!("gt{seed}"));
+        scene.write(&gt_dir).unwrap();
+        let gt = SceneDescription::read(&gt_dir).unwrap();
+        let eval = Evaluator::new(&gt, &scene.view, Some(&scene.depth_m), &EvalParams::default()).unwrap();
+        let objects: Vec<_> = scene.objects.iter().filter(|o| o.visible_pixels >= 300).collect();
+        total += objects.len();
+        for (v, (_, params)) in variants.iter().enumerate() {
+            let regions = regions_from_labels(&scene.instances);
+            let parsed =
+                parse_scene(&scene.color, &scene.depth_m, &camera(&scene, true), Some(regions), &index, params)
+                    .unwrap();
+            align_s[v] += parsed.times.align_s;
+            for o in &objects {
+                let Some(c) = parsed.chosen().find(|c| parsed.regions[c.region].id == u32::from(o.id)) else {
+                    continue;
+                };
+                let centre = |bounds: &(Vec3, Vec3), m: &nalgebra::Matrix4<f64>| {
+                    transform_point(m, std::array::from_fn(|a| 0.5 * (bounds.0[a] + bounds.1[a])))
+                };
+                let gt_c = centre(&scene.models[o.model].bounds, &o.world_from_model);
+                let pred_c = centre(&index.entries[c.alignment.entry].bounds, &c.alignment.world_from_model);
+                let yaw = |m: &nalgebra::Matrix4<f64>| m[(1, 0)].atan2(m[(0, 0)]);
+                let e = (yaw(&c.alignment.world_from_model) - yaw(&o.world_from_model) + std::f64::consts::PI)
+                    .rem_euclid(std::f64::consts::TAU)
+                    - std::f64::consts::PI;
+                let d = parse3d_core::geometry::vec3::dist(gt_c, pred_c);
+                ok[v] += usize::from(d <= 0.10 && e.abs() <= 15f64.to_radians());
+            }
+            let pred_dir = dir.path().join(format!("pred{seed}_{v}"));
+            write_scene(&pred_dir, &parsed, &index, &scene.color).unwrap();
+            metrics[v].push(eval.evaluate(&SceneDescription::read(&pred_dir).unwrap()).unwrap());
+        }
+    }
+    for (v, (name, _)) in variants.iter().enumerate() {
+        let m = SceneMetrics::mean(&metrics[v]).unwrap();
+        let (e, o) = (&m.occupancy_eps, &m.occupancy);
+        println!(
+            "{name}: {} / {total} = {:.3} within 10 cm and 15°; occupancy-ε P {:.3} / {:.3}, R {:.3} / {:.3} \
+             (visible / occluded); occupancy P {:.3} / {:.3}, R {:.3} / {:.3}; alignment {:.2} s a scene",
+            ok[v],
+            ok[v] as f64 / total.max(1) as f64,
+            e.visible.precision,
+            e.occluded.precision,
+            e.visible.recall,
+            e.occluded.recall,
+            o.visible.precision,
+            o.occluded.precision,
+            o.visible.recall,
+            o.occluded.recall,
+            align_s[v] / metrics[v].len() as f64
+        );
+    }
+    assert!(total > 0);
 }

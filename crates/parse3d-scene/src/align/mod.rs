@@ -63,9 +63,19 @@
 //!    points' centroid to the region's (a model pixel counts as seen unless an
 //!    observed surface outside the region lies in front of it). The pose is
 //!    scored by Eq. 4.1.
-//! 4. **The best models.** Candidates are ranked by their best pose's cost and
-//!    the 5 best kept.
-//! 5. **ICP.** For each kept model, its [`AlignParams::refine_poses`] (3)
+//! 4. **Coarse to fine** (parse3d's addition, for speed). Steps 1–3 run first
+//!    on a screening crop of the same box with at most
+//!    [`CropParams::screen_side_px`] (24) samples per side, about a seventh
+//!    of the full crop's, at the first scale only
+//!    ([`AlignParams::screen_scales`]). The [`AlignParams::screen_models`] (6)
+//!    models with the best screening pose go on, and of each its
+//!    [`AlignParams::screen_yaws`] (4) best yaws and the yaw opposite the best,
+//!    which steps 1–3 score again on the full crop at both scales. With every
+//!    model and yaw kept this is the seed's full grid; BENCHMARKS.md compares
+//!    the two.
+//! 5. **The best models.** Candidates are ranked by their best full-crop
+//!    pose's cost and the 5 best kept.
+//! 6. **ICP.** For each kept model, its [`AlignParams::refine_poses`] (3)
 //!    best yaws by coarse cost (each at its better scale), and the yaw
 //!    opposite the best (front and back give similar depth centroids, so a
 //!    turned-around model's coarse pose is the one most often too far off to
@@ -81,16 +91,23 @@
 //!    yaw grid leaves. The pose is re-rendered and re-scored (unless ICP moved
 //!    it less than a millimetre and turned it less than 0.1°); the ICP move is
 //!    kept when it lowers the cost.
-//! 6. **Local search.** ICP pairs seen points with their nearest region
+//! 7. **Local search.** ICP pairs seen points with their nearest region
 //!    points, which a wrong start or an occluded part misleads; Eq. 4.1
 //!    itself then decides: steps of ±8 cm along x and y are tried and kept
 //!    while they lower the cost, then halved down to 1 cm
-//!    ([`AlignParams::polish_step_m`], [`AlignParams::polish_min_step_m`]).
-//!    This is parse3d's addition to the seed's search.
-//! 7. Each kept model's best pose is returned, best first ([`Alignment`]).
+//!    ([`AlignParams::polish_step_m`], [`AlignParams::polish_min_step_m`]),
+//!    for the [`AlignParams::polish_poses`] (6) best poses after ICP over all
+//!    kept models. This is parse3d's addition to the seed's search.
+//! 8. Each kept model's best pose is returned, best first ([`Alignment`]).
 //!
-//! Candidates are searched in parallel (rayon over model × yaw × scale, then
-//! over the kept poses). Each worker renders through its own
+//! A model whose mesh is closed and wound outward
+//! ([`ModelEntry::closed`](crate::library::index::ModelEntry::closed); every
+//! procedural model) is rendered by its front faces only
+//! ([`Faces::Front`](crate::render::Faces::Front)): the same depth at about
+//! half the rasterisation.
+//!
+//! Candidates are searched in parallel (rayon over model × yaw × scale on the
+//! screening crop, then over the full-crop poses, then over the kept poses). Each worker renders through its own
 //! [`DepthScratch`](crate::render::DepthScratch), so the per-pixel loops
 //! allocate nothing; what a pose allocates is its list of ICP points.
 

@@ -27,12 +27,12 @@ pub struct AlignParams {
     /// The coarse-to-fine cascade: every pose of the grid is first scored on
     /// the region's screening crop ([`super::CropParams::screen_side_px`]),
     /// and only this many models, the best by their best screening pose, go
-    /// on to the full crop (default 8; at least [`AlignParams::keep_models`]
+    /// on to the full crop (default 6; at least [`AlignParams::keep_models`]
     /// is used).
     pub screen_models: usize,
     /// Yaws of each screened-in model scored on the full crop, each at every
     /// scale: its best by screening cost, and the yaw opposite the best
-    /// (default 5; [`AlignParams::yaws`] or more scores them all). With every
+    /// (default 4; [`AlignParams::yaws`] or more scores them all). With every
     /// model and every yaw kept the screening is skipped.
     pub screen_yaws: usize,
     /// Scales screened: the first this many of [`AlignParams::scales`]
@@ -44,7 +44,8 @@ pub struct AlignParams {
     pub icp_max_distance_m: f32,
     /// ICP iterations at most (default 15).
     pub icp_iterations: usize,
-    /// Visible model points ICP registers (default 300).
+    /// Visible model points ICP registers (default 150; 300 before the
+    /// cascade, for the same accuracy, BENCHMARKS.md).
     pub icp_points: usize,
     /// Poses of each kept model refined by ICP: its best yaws by coarse cost,
     /// one pose (the better scale) per yaw (default 3), and the yaw opposite
@@ -68,12 +69,12 @@ impl Default for AlignParams {
             yaws: 16,
             scales: [1.0, 0.9],
             keep_models: 5,
-            screen_models: 8,
-            screen_yaws: 5,
+            screen_models: 6,
+            screen_yaws: 4,
             screen_scales: 1,
             icp_max_distance_m: 0.15,
             icp_iterations: 15,
-            icp_points: 300,
+            icp_points: 150,
             refine_poses: 3,
             polish_poses: 6,
             polish_step_m: 0.08,
@@ -244,7 +245,7 @@ pub(super) fn search(
 /// ([`AlignParams::screen_models`], [`AlignParams::screen_yaws`]). Every pose
 /// of the grid is scored on the screening crop; the best models by their best
 /// pose are kept, and of each its best yaws and the yaw opposite the best.
-fn screen(
+pub(super) fn screen(
     region: &Region,
     index: &LibraryIndex<'_>,
     candidates: &[usize],

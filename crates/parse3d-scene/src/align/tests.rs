@@ -132,23 +132,6 @@ fn objects_of_twenty_synthetic_scenes_are_aligned() {
     assert!(fraction >= 0.79, "{good} of {total}");
 }
 
-#[test]
-#[ignore = "ablation"]
-fn ablation() {
-    let v: Vec<usize> = std::env::var("ABL").unwrap().split(',').map(|x| x.parse().unwrap()).collect();
-    let p = AlignParams {
-        screen_models: v[0],
-        screen_yaws: v[1],
-        polish_poses: v[2],
-        screen_scales: v[3],
-        icp_points: v[4],
-        ..Default::default()
-    };
-    let crop = CropParams { max_side_px: v[5], screen_side_px: v[6], ..Default::default() };
-    let (good, total, seconds) = twenty_scenes(&p, &crop, false);
-    println!("ABL {v:?}: {good} of {total}, {:.1} ms per object", 1e3 * seconds / total as f64);
-}
-
 /// Seeds 500–519 aligned with `params`: objects within 10 cm / 15°, objects, seconds aligning.
 fn twenty_scenes(params: &AlignParams, crop: &CropParams, verbose: bool) -> (usize, usize, f64) {
     let (mut good, mut total, mut seconds) = (0usize, 0usize, 0.0f64);
@@ -241,6 +224,43 @@ fn search_finds_model_yaw_and_position_of_a_clean_render() {
 }
 
 #[test]
+fn the_cascade_keeps_the_true_model_and_yaw_on_clean_renders() {
+    let lib = Library::procedural(3, 7).unwrap();
+    let index = LibraryIndex::new(&lib).unwrap();
+    let view = camera(20.0);
+    let all: Vec<usize> = (0..index.entries.len()).collect();
+    let params = AlignParams::default();
+    let n_scales = params.scales.len();
+    for (k, y) in [(0usize, 5usize), (4, 0), (8, 11), (13, 3), (17, 9), (22, 14)] {
+        let yaw = TAU * y as f64 / 16.0;
+        let (depth, mask) = observe(&index, k, yaw, [0.1, 2.6], &view);
+        let region = Region::new(&depth, &view, &mask, &CropParams::default()).unwrap();
+        let (sw, sh) = region.screen_size();
+        assert!(sw.max(sh) <= 24 && sw.max(sh) < region.crop_size().0.max(region.crop_size().1));
+        let jobs = search::screen(&region, &index, &all, &params).unwrap();
+        let mut models: Vec<usize> = jobs.iter().map(|j| j.0).collect();
+        models.dedup();
+        assert_eq!(models.len(), params.screen_models, "{models:?}");
+        assert!(models.contains(&k), "model {k} ({}) screened out: {models:?}", index.model(k).class);
+        // Of each kept model its best yaws and the one opposite the best, each at every scale.
+        for &m in &models {
+            let n = jobs.iter().filter(|j| j.0 == m).count();
+            assert!(n == params.screen_yaws * n_scales || n == (params.screen_yaws + 1) * n_scales, "{n}");
+        }
+        let symmetry = index.entries[k].yaw_symmetry;
+        let kept_yaw =
+            jobs.iter().filter(|j| j.0 == k).any(|j| yaw_error(TAU * j.1 as f64 / 16.0, yaw, symmetry) < 1e-6);
+        assert!(kept_yaw, "model {k}: the true yaw {y} screened out");
+    }
+    // With every model and yaw kept, every pose of the grid goes on.
+    let few = &all[..4];
+    let every = AlignParams { screen_models: 4, screen_yaws: 16, ..params };
+    let (depth, mask) = observe(&index, 0, 0.0, [0.1, 2.6], &view);
+    let region = Region::new(&depth, &view, &mask, &CropParams::default()).unwrap();
+    assert_eq!(search::screen(&region, &index, few, &every).unwrap().len(), 4 * 16 * n_scales);
+}
+
+#[test]
 fn metric_and_unknown_units_scales() {
     let lib = Library::procedural(1, 3).unwrap();
     let index = LibraryIndex::new(&lib).unwrap();
@@ -289,6 +309,10 @@ fn bad_input_is_a_typed_error() {
     assert!(align_region(&region, &index, &[999], &AlignParams::default()).is_err());
     let bad = AlignParams { yaws: 0, ..Default::default() };
     assert!(align_region(&region, &index, &[0], &bad).unwrap_err().to_string().contains("yaws"));
+    let bad = AlignParams { screen_models: 0, ..Default::default() };
+    assert!(align_region(&region, &index, &[0], &bad).unwrap_err().to_string().contains("screen_models"));
+    let bad = CropParams { screen_side_px: 0, ..crop };
+    assert!(Region::new(&depth, &view, &mask, &bad).unwrap_err().to_string().contains("screen_side_px"));
     let flat = Matrix4::new_nonuniform_scaling(&nalgebra::Vector3::new(1.0, 0.0, 1.0));
     let err = region.fitting_cost(&index.model(0).mesh, &flat, &CostParams::RUN_TIME).unwrap_err();
     assert!(err.to_string().contains("world_from_model"), "{err}");

@@ -4,7 +4,7 @@ use parse3d_core::geometry::transform::{check_rigid, transform_point};
 use parse3d_core::testdata::shared_data;
 use parse3d_core::{CoreError, TriMesh};
 
-use super::index::{LibraryIndex, yaw_symmetry};
+use super::index::{LibraryIndex, closed_outward, yaw_symmetry};
 use super::*;
 
 #[test]
@@ -177,4 +177,29 @@ fn real_cad_meshes_load() {
     let (lo, hi) = file.bounds().unwrap();
     let s = index.entries[chair1].size;
     assert!((s[2] - f64::from(hi[1] - lo[1])).abs() < 1e-5 && (s[1] - f64::from(hi[2] - lo[2])).abs() < 1e-5, "{s:?}");
+}
+
+#[test]
+fn closed_outward_meshes_are_told_apart() {
+    // Procedural furniture: overlapping closed, outward-wound cuboid parts.
+    let lib = Library::procedural(1, 3).unwrap();
+    let index = LibraryIndex::new(&lib).unwrap();
+    assert!(index.entries.iter().all(|e| e.closed), "every procedural model is closed");
+    let mut two = TriMesh::cuboid([0.0; 3], [1.0, 1.0, 1.0]);
+    two.append(&TriMesh::cuboid([0.5, 0.5, 0.5], [2.0, 1.5, 1.2]));
+    assert!(closed_outward(&two));
+    // A box without its top face is open.
+    let mut open = TriMesh::cuboid([0.0; 3], [1.0, 1.0, 1.0]);
+    let top: Vec<usize> =
+        (0..open.triangles.len()).filter(|&t| open.triangle_corners(t).iter().all(|p| p[2] == 1.0)).collect();
+    assert_eq!(top.len(), 2);
+    open.triangles = open.triangles.iter().enumerate().filter(|(t, _)| !top.contains(t)).map(|(_, t)| *t).collect();
+    assert!(!closed_outward(&open));
+    // One of the two pieces wound inward.
+    let mut inward = TriMesh::cuboid([3.0; 3], [4.0, 4.0, 4.0]);
+    inward.triangles = inward.triangles.iter().map(|t| [t[0], t[2], t[1]]).collect();
+    let mut mixed = TriMesh::cuboid([0.0; 3], [1.0, 1.0, 1.0]);
+    mixed.append(&inward);
+    assert!(!closed_outward(&mixed));
+    assert!(!closed_outward(&TriMesh::default()));
 }

@@ -269,17 +269,7 @@ fn whole_frame_time_with_automatic_regions() {
     });
     let lib = Library::procedural(3, 0).unwrap();
     let index = LibraryIndex::new(&lib).unwrap();
-    let mut params = SceneParams::default();
-    if let Ok(a) = std::env::var("ABL") {
-        let v: Vec<usize> = a.split(',').map(|x| x.parse().unwrap()).collect();
-        params.align.screen_models = v[0];
-        params.align.screen_yaws = v[1];
-        params.align.polish_poses = v[2];
-        params.align.screen_scales = v[3];
-        params.align.icp_points = v[4];
-        params.crop.max_side_px = v[5];
-        params.crop.screen_side_px = v[6];
-    }
+    let params = SceneParams::default();
     for seed in seeds.unwrap_or(9700..9702) {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
         let start = std::time::Instant::now();
@@ -304,13 +294,15 @@ fn whole_frame_time_with_automatic_regions() {
 }
 
 /// The search without the coarse-to-fine cascade: every pose of the grid on the full crop, every refined pose
-/// polished (the search before the cascade; front-face rendering of closed models gives the same depth).
+/// polished, 300 ICP points (the search before the cascade; front-face rendering of closed models gives the same
+/// depth).
 fn without_cascade() -> SceneParams {
     let mut p = SceneParams::default();
     p.align.screen_models = usize::MAX;
     p.align.screen_yaws = p.align.yaws;
     p.align.screen_scales = p.align.scales.len();
     p.align.polish_poses = usize::MAX;
+    p.align.icp_points = 300;
     p
 }
 

@@ -44,8 +44,7 @@ pub struct AlignParams {
     pub icp_max_distance_m: f32,
     /// ICP iterations at most (default 15).
     pub icp_iterations: usize,
-    /// Visible model points ICP registers (default 150; 300 before the
-    /// cascade, for the same accuracy, BENCHMARKS.md).
+    /// Visible model points ICP registers (default 300).
     pub icp_points: usize,
     /// Poses of each kept model refined by ICP: its best yaws by coarse cost,
     /// one pose (the better scale) per yaw (default 3), and the yaw opposite
@@ -74,7 +73,7 @@ impl Default for AlignParams {
             screen_scales: 1,
             icp_max_distance_m: 0.15,
             icp_iterations: 15,
-            icp_points: 150,
+            icp_points: 300,
             refine_poses: 3,
             polish_poses: 6,
             polish_step_m: 0.08,

@@ -294,15 +294,13 @@ fn whole_frame_time_with_automatic_regions() {
 }
 
 /// The search without the coarse-to-fine cascade: every pose of the grid on the full crop, every refined pose
-/// polished, 300 ICP points (the search before the cascade; front-face rendering of closed models gives the same
-/// depth).
+/// polished (the search before the cascade; front-face rendering of closed models gives the same depth).
 fn without_cascade() -> SceneParams {
     let mut p = SceneParams::default();
     p.align.screen_models = usize::MAX;
     p.align.screen_yaws = p.align.yaws;
     p.align.screen_scales = p.align.scales.len();
     p.align.polish_poses = usize::MAX;
-    p.align.icp_points = 300;
     p
 }
 
@@ -381,4 +379,33 @@ fn held_out_scenes_with_gt_regions_with_and_without_the_cascade() {
         );
     }
     assert!(total > 0);
+}
+
+/// `benches/scene_real.sh` in process, with and without the cascade: the real frames of `../shared/data/rgbd`,
+/// automatic regions, the default library (`Library::procedural(3, 0)`), the frame estimated; the fraction of the
+/// valid depth the scene explains within 10 % and the time. Run in release:
+/// `cargo test --release -p parse3d-scene --lib real_frames_with -- --ignored --nocapture`.
+#[test]
+#[ignore = "timing figure for BENCHMARKS.md; run in release"]
+fn real_frames_with_and_without_the_cascade() {
+    let Some(dir) = parse3d_core::testdata::shared_data("rgbd") else { return };
+    let lib = Library::procedural(3, 0).unwrap();
+    let index = LibraryIndex::new(&lib).unwrap();
+    for (name, depth, color, cam) in crate::proposals::tests::real_frames(&dir) {
+        let camera = CameraJson { view: PinholeView::new(cam), world_from_camera: None };
+        for (variant, params) in [("without", without_cascade()), ("with", SceneParams::default())] {
+            let start = std::time::Instant::now();
+            let parsed = parse_scene(&color, &depth, &camera, None, &index, &params).unwrap();
+            let total = start.elapsed().as_secs_f64();
+            let (rendered, _) = render_scene(&parsed, &index).unwrap();
+            println!(
+                "{name}, {variant} the cascade: {total:.2} s (align {:.2}, compose {:.2}), {} objects, {:.3} of the \
+                 valid depth explained within 10 %",
+                parsed.times.align_s,
+                parsed.times.compose_s,
+                parsed.composition.objects.len(),
+                explained(&depth, &rendered)
+            );
+        }
+    }
 }

@@ -257,4 +257,4 @@ pub fn propose_regions(
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

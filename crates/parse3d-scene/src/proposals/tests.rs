@@ -227,7 +227,7 @@ fn bad_inputs_are_typed_errors() {
 }
 
 /// The real frames: name, depth, colour, intrinsics.
-fn real_frames(dir: &Path) -> Vec<(String, Image<f32>, Image<u8>, Pinhole)> {
+pub(crate) fn real_frames(dir: &Path) -> Vec<(String, Image<f32>, Image<u8>, Pinhole)> {
     let mut out = Vec::new();
     let mut add = |name: &str, depth: &str, color: &str, enc: DepthEncoding, cam: Pinhole| {
         let d = read_depth(&dir.join(depth), enc).unwrap();

@@ -13,7 +13,8 @@ use crate::library::index::{LibraryIndex, ModelEntry};
 use crate::library::stand_on_floor;
 use crate::render::{DepthScratch, Faces};
 
-/// The parameters of [`super::align_region`]; the defaults are the seed's search.
+/// The parameters of [`super::align_region`]; the defaults are the seed's search, screened coarse to
+/// fine first and polished by a local search after ICP (see [`crate::align`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AlignParams {
     /// The fitting cost (run-time weights by default).

@@ -5,6 +5,7 @@ mod collapse;
 
 use parse3d_core::TriMesh;
 use parse3d_core::mesh::components::remove_small_components;
+pub use parse3d_core::mesh::topology::is_closed;
 use rayon::prelude::*;
 
 use crate::SurfaceError;
@@ -92,21 +93,6 @@ pub fn clean_mesh(mesh: &TriMesh, params: &CleanParams) -> Result<(TriMesh, Clea
 fn sorted(mut t: [u32; 3]) -> [u32; 3] {
     t.sort_unstable();
     t
-}
-
-/// Whether `mesh` is closed and consistently oriented: it has triangles and every directed edge appears
-/// exactly once with its reverse also present once (a watertight, manifold-edged, oriented surface).
-pub fn is_closed(mesh: &TriMesh) -> bool {
-    if mesh.triangles.is_empty() {
-        return false;
-    }
-    let mut edges: Vec<(u32, u32)> =
-        mesh.triangles.par_iter().flat_map_iter(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).collect();
-    edges.par_sort_unstable();
-    if edges.windows(2).any(|w| w[0] == w[1]) {
-        return false;
-    }
-    edges.par_iter().all(|&(a, b)| edges.binary_search(&(b, a)).is_ok())
 }
 
 #[cfg(test)]

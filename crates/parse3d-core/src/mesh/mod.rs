@@ -22,6 +22,7 @@ pub mod obj;
 pub mod off;
 pub mod ply;
 pub mod sampling;
+pub mod topology;
 pub mod transform;
 
 use std::path::Path;

@@ -20,10 +20,8 @@
 //! symmetric, [`ANY_YAW`]: every yaw fits it.
 
 use parse3d_cloud::kdtree::KdTree;
-use parse3d_core::TriMesh;
 use parse3d_core::geometry::vec3::{self, Vec3};
-use parse3d_core::mesh::components::{connected_components, select_triangles};
-use parse3d_core::mesh::transform::signed_volume;
+pub use parse3d_core::mesh::topology::closed_outward;
 
 use super::{Library, LibraryModel};
 use crate::SceneError;
@@ -130,22 +128,6 @@ fn entry(k: usize, m: &LibraryModel) -> Result<ModelEntry, SceneError> {
         anchor,
         yaw_symmetry: yaw_symmetry(m, [anchor[0], anchor[1]], vec3::norm(size)),
         closed: closed_outward(&m.mesh),
-    })
-}
-
-/// Whether `mesh` is closed and consistently oriented
-/// ([`parse3d_surface::clean::is_closed`]) with every connected piece
-/// enclosing a positive volume (its triangles wind counter-clockwise seen
-/// from outside, CONVENTIONS.md "Meshes"). Seen from outside such a mesh,
-/// the nearest surface along any ray faces the camera.
-pub fn closed_outward(mesh: &TriMesh) -> bool {
-    if !parse3d_surface::clean::is_closed(mesh) {
-        return false;
-    }
-    let Ok(pieces) = connected_components(mesh, false) else { return false };
-    (0..pieces.triangle_counts.len()).all(|k| {
-        let keep: Vec<bool> = pieces.labels.iter().map(|&l| l as usize == k).collect();
-        signed_volume(&select_triangles(mesh, &keep)) > 0.0
     })
 }
 

@@ -2,14 +2,16 @@
 # Trains parse3d's bundled object networks (contracts `silhouette-completion` and `point-cloud`, MODELS.md) from a
 # clean checkout, on the CPU:
 #
-#   scripts/train_object.sh [OUT_DIR] [MINUTES] [VARIANT_MINUTES]
+#   scripts/train_object.sh [OUT_DIR] [MINUTES] [VARIANT_MINUTES] [CLOUD_MINUTES]
 #
 # 1. data: `cargo run -p parse3d-object --example synth_objects` cuts the training samples out of parse3d-scene's
 #    synthetic scenes, seeds 0-799 (OUT_DIR/data/train-*), and the held-out samples, seeds 900000-900079
 #    (OUT_DIR/heldout): about 2,100 and 200 samples, 5 minutes on one core;
 # 2. the two 4-channel models, in parallel, one thread each, MINUTES (default 40) of training each, exported after
 #    10 minutes and at the end (OUT_DIR/completion/model.onnx, OUT_DIR/cloud/model.onnx);
-# 3. the mask-only completion and the RGB-only point-cloud variants, in parallel, VARIANT_MINUTES (default 30).
+# 3. the mask-only completion and the RGB-only point-cloud variants, in parallel, VARIANT_MINUTES (default 30);
+# 4. the 4-channel point-cloud model resumed until CLOUD_MINUTES (default 145) of training in all, the learning
+#    rate's cosine restarted over the new budget (the shipped model: 40 minutes, then resumed to 145, 6,400 steps).
 # A rerun with the same OUT_DIR resumes each stopped training from its checkpoint. Copy the ONNX files to
 # assets/models/silhouette-completion.onnx and assets/models/point-cloud.onnx to ship them; the figures are
 # `python -m parse3d_train.object.evaluate` (BENCHMARKS.md, "Objects beyond occlusion").
@@ -18,6 +20,7 @@ ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="$(realpath -m "${1:-$ROOT/runs/objects}")"
 MIN="${2:-40}"
 VMIN="${3:-30}"
+CMIN="${4:-145}"
 cd "$ROOT"
 VENV="${VENV:-$ROOT/.venv-train}"
 "$VENV/bin/python" -c "import torch, onnx, numpy" 2>/dev/null ||
@@ -38,3 +41,4 @@ wait
 train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$VMIN" > "$OUT/completion-mask.log" 2>&1 &
 train cloud "$OUT/data" "$OUT/cloud-rgb" --channels 3 --minutes "$VMIN" > "$OUT/cloud-rgb.log" 2>&1 &
 wait
+train cloud "$OUT/data" "$OUT/cloud" --minutes "$CMIN" >> "$OUT/cloud.log" 2>&1

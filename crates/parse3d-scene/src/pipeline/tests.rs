@@ -256,6 +256,15 @@ fn a_classifier_restricts_the_classes_and_scores_by_eq_4_4() {
     ));
 }
 
+/// The seeds `A..B` of the environment variable `var`, or `default` when it is unset or not a range.
+fn seeds_from_env(var: &str, default: std::ops::Range<u64>) -> std::ops::Range<u64> {
+    let parsed = std::env::var(var).ok().and_then(|s| {
+        let (a, b) = s.split_once("..")?;
+        Some(a.parse::<u64>().ok()?..b.parse::<u64>().ok()?)
+    });
+    parsed.unwrap_or(default)
+}
+
 /// The whole-frame time with automatic regions (BENCHMARKS.md, "The whole scene parse"): 640x480 synthetic
 /// frames with the Kinect noise, the bundled default library (`Library::procedural(3, 0)`, 24 models), the camera
 /// pose given. Seeds from `PARSE3D_FRAME_SEEDS=A..B` (default 9700..9702); run in release:
@@ -263,14 +272,10 @@ fn a_classifier_restricts_the_classes_and_scores_by_eq_4_4() {
 #[test]
 #[ignore = "timing figure for BENCHMARKS.md; run in release"]
 fn whole_frame_time_with_automatic_regions() {
-    let seeds = std::env::var("PARSE3D_FRAME_SEEDS").ok().and_then(|s| {
-        let (a, b) = s.split_once("..")?;
-        Some(a.parse::<u64>().ok()?..b.parse::<u64>().ok()?)
-    });
     let lib = Library::procedural(3, 0).unwrap();
     let index = LibraryIndex::new(&lib).unwrap();
     let params = SceneParams::default();
-    for seed in seeds.unwrap_or(9700..9702) {
+    for seed in seeds_from_env("PARSE3D_FRAME_SEEDS", 9700..9702) {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
         let start = std::time::Instant::now();
         let parsed = parse_scene(&scene.color, &scene.depth_m, &camera(&scene, true), None, &index, &params).unwrap();
@@ -313,15 +318,11 @@ fn without_cascade() -> SceneParams {
 #[ignore = "accuracy figure for BENCHMARKS.md; run in release"]
 fn held_out_scenes_with_gt_regions_with_and_without_the_cascade() {
     use crate::eval::{EvalParams, Evaluator, SceneDescription, SceneMetrics};
-    let seeds = std::env::var("PARSE3D_EVAL_SEEDS").ok().and_then(|s| {
-        let (a, b) = s.split_once("..")?;
-        Some(a.parse::<u64>().ok()?..b.parse::<u64>().ok()?)
-    });
     let lib5 = Library::procedural(5, 4242).unwrap();
     let variants = [("without the cascade", without_cascade()), ("with the cascade", SceneParams::default())];
     let (mut metrics, mut ok, mut total, mut align_s) = (vec![Vec::new(); 2], [0usize; 2], 0usize, [0.0f64; 2]);
     let dir = tempfile::tempdir().unwrap();
-    for seed in seeds.unwrap_or(9700..9710) {
+    for seed in seeds_from_env("PARSE3D_EVAL_SEEDS", 9700..9710) {
         let scene = synth_scene(seed, &SynthSceneParams::default(), None).unwrap();
         let mut lib = lib5.clone();
         lib.models.extend(scene.models.iter().cloned());

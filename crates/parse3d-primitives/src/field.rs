@@ -28,9 +28,19 @@
 //! its tangent there so that both its value and its slope vanish at `r`:
 //! `k(s) = (g(s) − g(r²) − g'(r²)(s − r²)) / k₀` for `s < r²`, 0 beyond, with
 //! `k₀` making `k(0) = 1`. The energy is then C¹ in the parameters, and only
-//! the points within `r` of a sample count, found by
-//! [`KdTree::within_into`], so an evaluation costs `|P|` radius queries and
-//! the points near the box, not `|P|·|Q|`.
+//! the points within `r` of a sample count, so an evaluation costs `|P|`
+//! neighbour queries and the points near the box, not `|P|·|Q|`.
+//!
+//! # Two ways to find the neighbours
+//! - [`Field::new`] takes any points and finds them with
+//!   [`KdTree::within_into`];
+//! - [`Field::on_voxels`] takes the labelled voxels of a grid (the parser's
+//!   case: its `Q` and `Q⁻` are voxel centres), where the neighbours are an
+//!   index box and the Gaussian factorises over the axes. The space beyond
+//!   the grid counts as `Q⁻` there. It gives the kd-tree field's energy (the
+//!   tests compare them) about 5 times faster at σ = 2, and may merge
+//!   voxels into coarser cells for wide kernels (`lattice`'s docs), 17
+//!   times faster (BENCHMARKS.md, the criterion bench `primitives`).
 //!
 //! ```
 //! use parse3d_primitives::field::{BoxParams, Field};
@@ -46,6 +56,11 @@ use nalgebra::{Matrix3, Vector3};
 use parse3d_cloud::KdTree;
 
 use crate::PrimitivesError;
+
+mod lattice;
+
+pub use lattice::VoxelLabels;
+use lattice::{AxisScratch, Lattice};
 
 /// Where the kernel is truncated: the fall of the Gaussian from its peak.
 pub const XI: f64 = 0.9;
@@ -145,6 +160,8 @@ pub struct Kernel {
     r2: f64,
     floor: f64,
     k0: f64,
+    /// `exp(−2/σ²)`: the second ratio of the Gaussian at unit steps.
+    step2: f64,
 }
 
 impl Kernel {
@@ -154,7 +171,7 @@ impl Kernel {
         let floor = 1.0 - XI;
         let r2 = -sigma2 * floor.ln();
         let k0 = 1.0 - floor - floor * r2 / sigma2;
-        Self { sigma2, r2, floor, k0 }
+        Self { sigma2, r2, floor, k0, step2: (-2.0 / sigma2).exp() }
     }
 
     /// The truncation radius `r`.
@@ -189,10 +206,10 @@ impl PointSet {
 
     /// Adds `Σ k` and `Σ ∇_x k` over the points within the kernel's radius of `x`.
     #[inline]
-    fn accumulate(&self, kernel: &Kernel, x: &Vector3<f64>, buf: &mut Vec<u32>, f: &mut f64, g: &mut Vector3<f64>) {
+    fn accumulate(&self, kernel: &Kernel, x: &Vector3<f64>, ids: &mut Vec<u32>, f: &mut f64, g: &mut Vector3<f64>) {
         let Some(tree) = &self.tree else { return };
-        tree.within_into([x[0] as f32, x[1] as f32, x[2] as f32], kernel.radius() as f32, buf);
-        for &i in buf.iter() {
+        tree.within_into([x[0] as f32, x[1] as f32, x[2] as f32], kernel.radius() as f32, ids);
+        for &i in ids.iter() {
             let q = self.points[i as usize];
             let d = Vector3::new(x[0] - f64::from(q[0]), x[1] - f64::from(q[1]), x[2] - f64::from(q[2]));
             let (k, dk) = kernel.eval(d.norm_squared());
@@ -202,12 +219,38 @@ impl PointSet {
     }
 }
 
+/// The field at one sample, `Σ_Q k − α·Σ_{Q⁻} k`, and its gradient.
+#[derive(Debug, Clone, Copy)]
+struct Sum {
+    f: f64,
+    g: Vector3<f64>,
+}
+
+/// Scratch space of [`Field::energy_and_gradient`], reused across calls so
+/// that an evaluation allocates nothing.
+#[derive(Debug, Clone, Default)]
+pub struct Scratch {
+    ids: Vec<u32>,
+    axes: AxisScratch,
+}
+
+/// Where the field's points are: any points (two kd-trees) or the labelled
+/// voxels of a grid.
+#[derive(Debug, Clone)]
+enum Sets {
+    Points {
+        positive: PointSet,
+        negative: PointSet,
+    },
+    /// The lattice's cells, and the kernel in cell units.
+    Voxels(std::sync::Arc<Lattice>, Kernel),
+}
+
 /// The field of a shape `Q` and its negative shape `Q⁻` at one kernel width:
 /// evaluates Eq. 6.2 and its gradient for any box.
 #[derive(Debug, Clone)]
 pub struct Field {
-    positive: PointSet,
-    negative: PointSet,
+    sets: Sets,
     alpha: f64,
     kernel: Kernel,
     samples: Vec<[f64; 3]>,
@@ -215,28 +258,56 @@ pub struct Field {
 
 impl Field {
     /// The field of `positive` (`Q`) and `negative` (`Q⁻`, may be empty) at
-    /// kernel width `sigma`, with `α` from [`negative_weight`].
+    /// kernel width `sigma`, with `α` from [`negative_weight`]. The points'
+    /// neighbours are found by kd-trees; for voxel centres,
+    /// [`Field::on_voxels`] gives the same energy faster.
     ///
     /// # Errors
     /// [`PrimitivesError::Cloud`] for a non-finite point, and
     /// [`PrimitivesError::Core`] with `InvalidParameter` for a `sigma` that
     /// is not finite and > 0.
     pub fn new(positive: &[[f32; 3]], negative: &[[f32; 3]], sigma: f64) -> Result<Self, PrimitivesError> {
-        if !(sigma.is_finite() && sigma > 0.0) {
-            return Err(PrimitivesError::invalid("field sigma", format!("expected a finite value > 0, found {sigma}")));
-        }
+        check_sigma(sigma)?;
         Ok(Self {
-            positive: PointSet::new(positive)?,
-            negative: PointSet::new(negative)?,
+            sets: Sets::Points { positive: PointSet::new(positive)?, negative: PointSet::new(negative)? },
             alpha: negative_weight(positive.len(), negative.len()),
             kernel: Kernel::new(sigma),
             samples: unit_cube_samples(),
         })
     }
 
-    /// The same sets at another kernel width (> 0).
+    /// The field of the voxel centres of a grid, `Q` and `Q⁻` as `labels`
+    /// say, at kernel width `sigma`, with `α` from [`negative_weight`].
+    /// The neighbours of a sample are the voxels of an index box, so an
+    /// evaluation costs the voxels within the kernel's radius of the box's
+    /// samples, as with [`Field::new`], with no tree to walk. With `merge`
+    /// above 1, cells of `merge³` voxels stand for their voxels, a
+    /// quadrature of the same field at spacing `merge` (the `lattice`
+    /// module's docs; [`merge_for`] picks it from `sigma`); 1 (or 0) is exact.
+    ///
+    /// # Errors
+    /// [`PrimitivesError::Core`] with `InvalidParameter` for a `sigma` that
+    /// is not finite and > 0.
+    pub fn on_voxels(labels: &VoxelLabels, sigma: f64, merge: usize) -> Result<Self, PrimitivesError> {
+        check_sigma(sigma)?;
+        let lattice = Lattice::new(labels, merge);
+        let cell_kernel = Kernel::new(sigma / lattice.merge() as f64);
+        Ok(Self {
+            alpha: negative_weight(labels.positives(), labels.negatives()),
+            sets: Sets::Voxels(std::sync::Arc::new(lattice), cell_kernel),
+            kernel: Kernel::new(sigma),
+            samples: unit_cube_samples(),
+        })
+    }
+
+    /// The same sets at another kernel width (> 0; merged voxels stay
+    /// merged as they were).
     pub fn with_sigma(&self, sigma: f64) -> Self {
-        Self { kernel: Kernel::new(sigma), ..self.clone() }
+        let sets = match &self.sets {
+            Sets::Voxels(lattice, _) => Sets::Voxels(lattice.clone(), Kernel::new(sigma / lattice.merge() as f64)),
+            points => points.clone(),
+        };
+        Self { kernel: Kernel::new(sigma), sets, ..self.clone() }
     }
 
     /// The same field with the weight of the negative shape set to `alpha`
@@ -252,12 +323,33 @@ impl Field {
 
     /// The energy `E` of Eq. 6.2 (to be maximised).
     pub fn energy(&self, params: &BoxParams) -> f64 {
-        self.energy_and_gradient(params, &mut Vec::new()).0
+        self.energy_and_gradient(params, &mut Scratch::default()).0
     }
 
-    /// `E` and `∂E/∂params`; `buf` is scratch for the neighbour queries
-    /// (reused across calls).
-    pub fn energy_and_gradient(&self, params: &BoxParams, buf: &mut Vec<u32>) -> (f64, [f64; N_PARAMS]) {
+    /// The field and its gradient at `x`.
+    #[inline]
+    fn at(&self, x: &Vector3<f64>, scratch: &mut Scratch) -> Sum {
+        let mut s = Sum { f: 0.0, g: Vector3::zeros() };
+        match &self.sets {
+            Sets::Points { positive, negative } => {
+                let (mut fp, mut gp) = (0.0, Vector3::zeros());
+                positive.accumulate(&self.kernel, x, &mut scratch.ids, &mut fp, &mut gp);
+                let (mut fn_, mut gn) = (0.0, Vector3::zeros());
+                negative.accumulate(&self.kernel, x, &mut scratch.ids, &mut fn_, &mut gn);
+                s.f = fp - self.alpha * fn_;
+                s.g = gp - gn * self.alpha;
+            }
+            Sets::Voxels(lattice, kernel) => {
+                let m = lattice.merge() as f64;
+                lattice.accumulate(kernel, self.alpha, &(x / m), &mut scratch.axes, &mut s);
+                s.g /= m;
+            }
+        }
+        s
+    }
+
+    /// `E` and `∂E/∂params`; `scratch` is reused across calls.
+    pub fn energy_and_gradient(&self, params: &BoxParams, scratch: &mut Scratch) -> (f64, [f64; N_PARAMS]) {
         let h = params.half_sizes();
         let t = Vector3::from(params.centre());
         let (r, dr) = rotation_and_derivatives(params.angles());
@@ -266,12 +358,7 @@ impl Field {
         for p in &self.samples {
             let b = Vector3::new(h[0] * p[0], h[1] * p[1], h[2] * p[2]);
             let x = t + r * b;
-            let (mut fp, mut gp) = (0.0, Vector3::zeros());
-            self.positive.accumulate(&self.kernel, &x, buf, &mut fp, &mut gp);
-            let (mut fn_, mut gn) = (0.0, Vector3::zeros());
-            self.negative.accumulate(&self.kernel, &x, buf, &mut fn_, &mut gn);
-            let f = fp - self.alpha * fn_;
-            let grad_x = gp - gn * self.alpha;
+            let Sum { f, g: grad_x } = self.at(&x, scratch);
             sum += f;
             g_t += grad_x;
             for k in 0..3 {
@@ -288,6 +375,20 @@ impl Field {
             g[6 + k] = scale * g_a[k];
         }
         (e, g)
+    }
+}
+
+/// The voxels a side merged into one cell for kernel width `sigma` (voxels):
+/// `⌊σ⌋`, at least 1, so the cells are never farther apart than `σ`.
+pub fn merge_for(sigma: f64) -> usize {
+    if sigma.is_finite() { (sigma.floor() as usize).max(1) } else { 1 }
+}
+
+fn check_sigma(sigma: f64) -> Result<(), PrimitivesError> {
+    if sigma.is_finite() && sigma > 0.0 {
+        Ok(())
+    } else {
+        Err(PrimitivesError::invalid("field sigma", format!("expected a finite value > 0, found {sigma}")))
     }
 }
 

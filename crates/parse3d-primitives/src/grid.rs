@@ -28,6 +28,7 @@ use parse3d_cloud::error::check_cloud;
 use parse3d_core::geometry::vec3::bounds_f32;
 
 use crate::PrimitivesError;
+use crate::field::VoxelLabels;
 
 /// Empty voxels around the points' bounding box, on every side.
 pub const MARGIN: usize = 2;
@@ -115,6 +116,29 @@ impl ShapeGrid {
             });
         }
         Ok(Self { origin, voxel, dims, positive, negative })
+    }
+
+    /// The labels of the field on this grid ([`crate::field::Field::on_voxels`]):
+    /// the voxels of `Q` whose index in [`ShapeGrid::positive`] `keep`
+    /// accepts are positive, every other voxel negative.
+    ///
+    /// # Errors
+    /// [`PrimitivesError::Core`] with `InvalidParameter` when the grid's
+    /// fields have been edited out of step (a `dims` that does not hold the
+    /// voxels of [`ShapeGrid::positive`]).
+    pub fn labels(&self, keep: impl Fn(usize) -> bool) -> Result<VoxelLabels, PrimitivesError> {
+        let mut positive = vec![false; self.dims.iter().product()];
+        for (n, c) in self.positive.iter().enumerate() {
+            let [i, j, k] = c.map(|v| v as usize);
+            let flat = (i * self.dims[1] + j) * self.dims[2] + k;
+            match positive.get_mut(flat) {
+                Some(label) => *label = keep(n),
+                None => {
+                    return Err(PrimitivesError::invalid("shape grid", format!("voxel {c:?} outside {:?}", self.dims)));
+                }
+            }
+        }
+        VoxelLabels::new(self.dims, positive)
     }
 
     /// A world point (metres) in grid units.

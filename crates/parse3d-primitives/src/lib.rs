@@ -4,7 +4,7 @@
 //! 6.4.3.
 //!
 //! - [`field`]: the truncated Gaussian-field energy of one cuboid and its
-//!   analytic gradient; [`optimise`]: the L-BFGS stages (argmin, f64);
+//!   analytic gradient; [`optimise`]: the L-BFGS stages (f64);
 //! - [`grid`]: the shape `Q` and the negative shape `Q⁻` on the working grid;
 //! - [`parse()`]: sequential parsing with random restarts, refinement and
 //!   symmetry ([`parse::symmetry`]);

@@ -36,7 +36,7 @@ use rand_pcg::Pcg64Mcg;
 use rayon::prelude::*;
 
 use crate::PrimitivesError;
-use crate::field::{BoxParams, Field};
+use crate::field::{BoxParams, Field, merge_for};
 use crate::grid::ShapeGrid;
 use crate::optimise;
 use symmetry::SymmetryPlane;
@@ -64,6 +64,11 @@ pub struct ParseParams {
     pub sigmas: [f64; 2],
     /// L-BFGS iterations per stage (default 15).
     pub max_iters: u64,
+    /// A stage at the first kernel width stops once an iteration changes the
+    /// energy by less than this fraction of its start's energy (default 1e-3;
+    /// 0: run to `max_iters`). That stage only brings a box into its basin;
+    /// the stages at the second width always run to `max_iters`.
+    pub tolerance: f64,
     /// A box must explain at least this fraction of the shape's voxels that
     /// were unexplained (default 0.02).
     pub min_new_fraction: f64,
@@ -92,6 +97,7 @@ impl Default for ParseParams {
             resolution: 40,
             sigmas: [2.0, 0.5],
             max_iters: 15,
+            tolerance: 1e-3,
             min_new_fraction: 0.02,
             symmetry: true,
             negative_weight: None,
@@ -115,10 +121,25 @@ impl ParseParams {
         if !self.sigmas.iter().all(|s| s.is_finite() && *s > 0.0) {
             return bad("sigmas", format!("expected finite widths > 0, found {:?}", self.sigmas));
         }
+        if !(self.tolerance >= 0.0 && self.tolerance < 1.0) {
+            return bad("tolerance", format!("expected a fraction in [0, 1), found {}", self.tolerance));
+        }
         if !(self.min_new_fraction >= 0.0 && self.min_new_fraction < 1.0) {
             return bad("min_new_fraction", format!("expected a fraction in [0, 1), found {}", self.min_new_fraction));
         }
         Ok(())
+    }
+}
+
+impl ParseParams {
+    /// The budget of an L-BFGS stage at the first (coarse) kernel width.
+    fn coarse_budget(&self) -> optimise::Budget {
+        optimise::Budget { max_iters: self.max_iters, tolerance: self.tolerance }
+    }
+
+    /// The budget of an L-BFGS stage at the second (fine) kernel width.
+    fn fine_budget(&self) -> optimise::Budget {
+        optimise::Budget { max_iters: self.max_iters, tolerance: 0.0 }
     }
 }
 
@@ -197,15 +218,9 @@ fn step_rng(seed: u64, step: u64) -> Pcg64Mcg {
     Pcg64Mcg::seed_from_u64(z ^ (z >> 31))
 }
 
-/// The positive and negative sets of the field that fits against the points
-/// `keep` selects: the others join `Q⁻`.
-fn split_sets(grid: &ShapeGrid, keep: impl Fn(usize) -> bool) -> (Vec<[f32; 3]>, Vec<[f32; 3]>) {
-    let mut pos = Vec::new();
-    let mut neg = grid.negative.clone();
-    for (i, &q) in grid.positive.iter().enumerate() {
-        if keep(i) { pos.push(q) } else { neg.push(q) }
-    }
-    (pos, neg)
+/// The voxels of `Q` that `keep` selects (those no primitive explains yet).
+fn unexplained(grid: &ShapeGrid, keep: impl Fn(usize) -> bool) -> Vec<[f32; 3]> {
+    grid.positive.iter().enumerate().filter(|&(i, _)| keep(i)).map(|(_, &q)| q).collect()
 }
 
 /// Step 2 of the module docs: the best of the random initialisations, or
@@ -216,16 +231,19 @@ fn fit_next(
     params: &ParseParams,
     step: u64,
 ) -> Result<Option<Fit>, PrimitivesError> {
-    let (pos, neg) = split_sets(grid, |i| owner[i].is_none());
+    let pos = unexplained(grid, |i| owner[i].is_none());
     if pos.is_empty() {
         return Ok(None);
     }
-    let coarse = Field::new(&pos, &neg, params.sigmas[0])?;
-    let coarse = match params.negative_weight {
-        Some(a) => coarse.with_alpha(a),
-        None => coarse,
+    let labels = grid.labels(|i| owner[i].is_none())?;
+    let field = |sigma: f64| -> Result<Field, PrimitivesError> {
+        let f = Field::on_voxels(&labels, sigma, merge_for(sigma))?;
+        Ok(match params.negative_weight {
+            Some(a) => f.with_alpha(a),
+            None => f,
+        })
     };
-    let fine = coarse.with_sigma(params.sigmas[1]);
+    let (coarse, fine) = (field(params.sigmas[0])?, field(params.sigmas[1])?);
     let pos_f64 = grid_points(&pos);
     let mut rng = step_rng(params.seed, step);
     let inits: Vec<BoxParams> = (0..params.initialisations)
@@ -238,11 +256,11 @@ fn fit_next(
     let fits: Vec<Fit> = inits
         .par_iter()
         .map(|&init| {
-            let p = optimise::alternate(&coarse, init, 1, params.max_iters);
+            let p = optimise::alternate(&coarse, init, 1, params.coarse_budget());
             // Thin parts have no positive energy at σ = 2 (the kernel sees more
             // empty space than part): the fine stage then starts from the draw.
             let p = if fine.energy(&p) >= fine.energy(&init) { p } else { init };
-            let p = optimise::alternate(&fine, p, 1, params.max_iters);
+            let p = optimise::alternate(&fine, p, 1, params.fine_budget());
             let p = trim::trim(&p, &pos_f64);
             Fit { p, energy: fine.energy(&p), mirror_of: None }
         })
@@ -267,13 +285,14 @@ fn refine(grid: &ShapeGrid, q: &[[f64; 3]], fits: &mut [Fit], params: &ParsePara
                 .map(|(_, f)| *f)
                 .collect();
             let owner = owners(&others, q);
-            let (pos, neg) = split_sets(grid, |k| owner[k].is_none());
-            let field = Field::new(&pos, &neg, params.sigmas[1]).ok()?;
+            let pos = unexplained(grid, |k| owner[k].is_none());
+            let labels = grid.labels(|k| owner[k].is_none()).ok()?;
+            let field = Field::on_voxels(&labels, params.sigmas[1], merge_for(params.sigmas[1])).ok()?;
             let field = match params.negative_weight {
                 Some(a) => field.with_alpha(a),
                 None => field,
             };
-            let p = optimise::alternate(&field, snapshot[i].p, 1, params.max_iters);
+            let p = optimise::alternate(&field, snapshot[i].p, 1, params.fine_budget());
             Some(trim::trim(&p, &grid_points(&pos)))
         })
         .collect();

@@ -21,8 +21,8 @@ fn alternation_grows_a_small_box_inside_the_block() {
         .collect();
     let field = Field::new(&q, &neg, 2.0).unwrap();
     let start = BoxParams::from_half_sizes([1.0, 1.0, 0.5], [3.0, 2.0, 1.0], [0.0; 3]);
-    let coarse = alternate(&field, start, 1, 30);
-    let fine = alternate(&field.with_sigma(0.5), coarse, 1, 30);
+    let coarse = alternate(&field, start, 1, Budget { max_iters: 30, tolerance: 0.0 });
+    let fine = alternate(&field.with_sigma(0.5), coarse, 1, Budget { max_iters: 30, tolerance: 0.0 });
     assert!(field.with_sigma(0.5).energy(&fine) > field.with_sigma(0.5).energy(&start));
     let (h, h0) = (fine.half_sizes(), start.half_sizes());
     assert!((0..3).all(|k| h[k] > h0[k] && h[k] < 4.5), "{h:?}");
@@ -35,6 +35,6 @@ fn a_stage_never_loses_energy() {
     let q = block([3, 3, 3]);
     let field = Field::new(&q, &[], 1.0).unwrap();
     let start = BoxParams::from_half_sizes([1.5; 3], [1.5; 3], [0.0; 3]);
-    let after = maximise(&field, start, ROTATION, 10);
+    let after = maximise(&field, start, ROTATION, Budget { max_iters: 10, tolerance: 1e-3 });
     assert!(field.energy(&after) >= field.energy(&start));
 }

@@ -55,9 +55,12 @@ fn real_chairs_parse() {
     let Some(rows) = parse_chairs() else { return };
     for (name, n, _, iou, d) in &rows {
         assert!(*n >= 2, "{name}: {n} primitives");
-        assert!(*iou > 0.25, "{name}: IoU {iou}");
+        assert!(*iou > 0.4, "{name}: IoU {iou}");
         assert!(*d < 0.1, "{name}: surface distance {d}");
     }
+    // BENCHMARKS.md: 0.56 with the default seed, 0.55-0.60 over seeds 0-3.
+    let mean = rows.iter().map(|r| r.3).sum::<f64>() / rows.len() as f64;
+    assert!(mean > 0.53, "mean IoU {mean}");
 }
 
 #[test]

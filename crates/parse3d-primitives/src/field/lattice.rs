@@ -145,7 +145,8 @@ impl Lattice {
                 let mut row = RowSums::default();
                 let inside = (0..n[0]).contains(&i) && (0..n[1]).contains(&j);
                 let (in_lo, in_hi) = if inside { (k_lo.max(0), k_hi.min(n[2] - 1)) } else { (k_hi + 1, k_hi) };
-                for k in (k_lo..=k_hi).filter(|k| !(in_lo..=in_hi).contains(k)) {
+                let beyond = (k_lo..=k_hi.min(in_lo - 1)).chain((in_hi + 1).max(k_lo)..=k_hi);
+                for k in beyond {
                     row.add(w_out, axes.d[2][(k - off) as usize], axes.e[2][(k - off) as usize]);
                 }
                 if in_lo <= in_hi {

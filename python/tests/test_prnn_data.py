@@ -61,3 +61,33 @@ def test_standardise_uses_per_axis_statistics():
     np.testing.assert_allclose(norm["size_mean"], [0.3, 0.6, 0.8], atol=1e-6)
     z = data.standardise(seqs[0], norm)
     np.testing.assert_allclose(z[:, 0], [-1, -1, -1], atol=1e-4)
+
+
+def test_parser_sequences_use_the_parts_frame_and_a_looser_mirror(tmp_path):
+    parts = [
+        _part([0.0, 0.0, 1.0], [1.0, 1.0, 0.1]),
+        _part([-0.4, 0.0, 0.5], [0.1, 0.1, 0.9]),
+        _part([0.4, 0.0, 0.5], [0.1, 0.1, 0.9]),
+    ]
+    # The parser's cuboids: a little off the parts, legs mirrored across a plane 0.01 off x = 0.
+    parsed = [
+        _part([0.0, 0.0, 0.99], [0.95, 0.97, 0.12]),
+        _part([-0.39, 0.0, 0.5], [0.11, 0.1, 0.9]),
+        _part([0.41, 0.0, 0.5], [0.11, 0.1, 0.9]),
+    ]
+    prims = data.shape_primitives(parsed, frame=parts, mirror_tol=data.PARSED_MIRROR_TOL)
+    assert len(prims) == 2 and prims[0]["sym"]
+    # In the parts' unit frame (longest side 1.0 = the top's width), not the parse's own.
+    np.testing.assert_allclose(prims[1]["size"][0], 0.95, atol=1e-6)
+    assert len(data.shape_primitives(parsed)) == 3  # the parts' exact tolerance pairs nothing
+    import json
+
+    (tmp_path / "m.parts.json").write_text(json.dumps({"parts": parts}))
+    with pytest.raises(FileNotFoundError, match="parsed.json"):
+        data.build(str(tmp_path), sequences="parser")
+    (tmp_path / "m.parsed.json").write_text(json.dumps({"parts": parsed}))
+    d = data.build(str(tmp_path), sequences="parser")
+    assert len(d["seqs"]) == 1 and d["seqs"][0].shape == (6, data.STEP_VALUES)
+    assert d["depths"].shape == (data.VIEWS, 64, 64)
+    with pytest.raises(ValueError, match="sequences"):
+        data.build(str(tmp_path), sequences="mesh")

@@ -65,9 +65,13 @@ def unit_frame(parts: Sequence[dict]):
     return centres, sizes, rots, (lo + hi) / 2, float((hi - lo).max())
 
 
-def shape_primitives(parts: Sequence[dict]) -> List[dict]:
-    """Normalised, de-mirrored, height-sorted primitives of one furniture model (see the module docs)."""
+def shape_primitives(parts: Sequence[dict], frame: Sequence[dict] = (), mirror_tol: float = MIRROR_TOL) -> List[dict]:
+    """Normalised, de-mirrored, height-sorted primitives of one furniture model (see the module docs), in the unit
+    frame of ``frame`` (the model's parts, when ``parts`` are the parser's cuboids of it) or of ``parts`` itself;
+    two cuboids are mirror partners when they agree within ``mirror_tol`` (unit-frame units)."""
     centres, sizes, rots, mid, scale = unit_frame(parts)
+    if frame:
+        _, _, _, mid, scale = unit_frame(frame)
     prims = []
     used = np.zeros(len(parts), bool)
     for i in range(len(parts)):
@@ -79,12 +83,12 @@ def shape_primitives(parts: Sequence[dict]) -> List[dict]:
         for j in range(len(parts)):
             if j != i and not used[j]:
                 cj = (centres[j] - mid) / scale
-                if np.allclose(cj * [-1, 1, 1], c, atol=MIRROR_TOL) and np.allclose(sizes[j] / scale, s, atol=MIRROR_TOL):
+                if np.allclose(cj * [-1, 1, 1], c, atol=mirror_tol) and np.allclose(sizes[j] / scale, s, atol=mirror_tol):
                     partner = j
                     break
         used[i] = True
         sym = False
-        if partner is not None and abs(c[0]) > MIRROR_TOL:
+        if partner is not None and abs(c[0]) > mirror_tol:
             used[partner] = True
             sym = True
             if c[0] < 0:
@@ -170,23 +174,38 @@ def normalise_depth(depth: np.ndarray, size: int = SIZE) -> np.ndarray:
     return out
 
 
-def load_library(root: str) -> List[Tuple[str, list]]:
-    """Every ``*.parts.json`` under ``root`` as ``(name, parts)``, sorted by name."""
+def load_library(root: str, suffix: str = ".parts.json") -> List[Tuple[str, list]]:
+    """Every ``*{suffix}`` under ``root`` as ``(name, parts)``, sorted by name."""
     found = []
     for dirpath, _, files in os.walk(root):
         for f in files:
-            if f.endswith(".parts.json"):
+            if f.endswith(suffix):
                 with open(os.path.join(dirpath, f)) as fh:
-                    found.append((f[: -len(".parts.json")], json.load(fh)["parts"]))
+                    found.append((f[: -len(suffix)], json.load(fh)["parts"]))
     return sorted(found)
 
 
-def build(root: str, seed: int = 0) -> Dict[str, object]:
-    """Sequences, depth maps (``[N * VIEWS, 64, 64]``) and names of the library at ``root``."""
+#: Mirror tolerance for the parser's cuboids (unit-frame units): about one voxel of its 40-voxel grid, where the
+#: detected symmetry plane lies.
+PARSED_MIRROR_TOL = 0.025
+
+
+def build(root: str, seed: int = 0, sequences: str = "parts") -> Dict[str, object]:
+    """Sequences, depth maps (``[N * VIEWS, 64, 64]``) and names of the library at ``root``. The depth maps render
+    the model's parts; the sequences are the parts (``sequences="parts"``) or the parser's cuboids of them
+    (``"parser"``: the ``*.parsed.json`` that :mod:`.parsed` writes, in the parts' unit frame)."""
+    if sequences not in ("parts", "parser"):
+        raise ValueError(f"sequences: expected 'parts' or 'parser', found {sequences!r}")
     rng = np.random.default_rng(seed)
+    parsed = dict(load_library(root, ".parsed.json")) if sequences == "parser" else {}
     names, seqs, prims_all, depths, owner = [], [], [], [], []
     for name, parts in load_library(root):
-        prims = shape_primitives(parts)
+        if sequences == "parser":
+            if name not in parsed:
+                raise FileNotFoundError(f"{root}: no {name}.parsed.json (run python -m parse3d_train.prnn.parsed)")
+            prims = shape_primitives(parsed[name], frame=parts, mirror_tol=PARSED_MIRROR_TOL)
+        else:
+            prims = shape_primitives(parts)
         names.append(name)
         prims_all.append(prims)
         seqs.append(raw_sequence(prims))

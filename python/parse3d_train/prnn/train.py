@@ -1,6 +1,7 @@
 """Trains 3D-PRNN on CPU within a wall-clock budget, resumably, and exports both ONNX models and the feature bank.
 
-``python -m parse3d_train.prnn.train LIBRARY OUT [--test-library DIR] [--minutes 40] [--hidden 256]``
+``python -m parse3d_train.prnn.train LIBRARY OUT [--test-library DIR] [--minutes 40] [--hidden 256]
+[--sequences parts|parser]``
 
 LIBRARY is a ``parse3d synth-library`` folder. Losses (the seed's Eq. 6.9-6.12): the negative log-likelihood of
 each step's standardised (size, centre) under the K = 20 bivariate Gaussian mixture (6.9-6.10), binary cross-entropy
@@ -107,17 +108,19 @@ def main(argv=None) -> None:
     ap.add_argument("--hidden", type=int, default=128)
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--sequences", choices=["parts", "parser"], default="parts",
+                    help="ground-truth sequences: the models' parts, or the parser's cuboids (prnn.parsed)")
     args = ap.parse_args(argv)
     torch.set_num_threads(1)
     torch.manual_seed(args.seed)
     os.makedirs(args.out, exist_ok=True)
     start = time.time()
-    cache = os.path.join(args.out, "data.pkl")
+    cache = os.path.join(args.out, "data.pkl" if args.sequences == "parts" else "data-parser.pkl")
     if os.path.exists(cache):
         with open(cache, "rb") as fh:
             d = pickle.load(fh)
     else:
-        d = data.build(args.library, seed=args.seed)
+        d = data.build(args.library, seed=args.seed, sequences=args.sequences)
         with open(cache, "wb") as fh:
             pickle.dump(d, fh)
     norm = data.norm_of(d["seqs"])

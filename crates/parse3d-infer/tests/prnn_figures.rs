@@ -5,7 +5,9 @@
 //! Tables 6.1–6.2), and the time of one depth map.
 //!
 //! `#[ignore]`d (it needs the held-out folder): run it with
-//! `PARSE3D_PRNN_EVAL=DIR cargo test --release -p parse3d-infer --test prnn_figures -- --ignored --nocapture`.
+//! `PARSE3D_PRNN_EVAL=DIR cargo test --release -p parse3d-infer --test prnn_figures -- --ignored --nocapture`;
+//! `PARSE3D_PRNN_MODELS=DIR` scores the `prnn-*` files of another folder (a
+//! training run's `OUT_DIR`) instead of the shipped ones.
 
 // Helpers shared by the tests below unwrap like the tests do.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -30,7 +32,7 @@ fn mean(v: &[f64]) -> f64 {
 fn figures_prnn_heldout() {
     let dir = PathBuf::from(std::env::var("PARSE3D_PRNN_EVAL").expect("set PARSE3D_PRNN_EVAL"));
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let models = root.join("assets/models");
+    let models = std::env::var_os("PARSE3D_PRNN_MODELS").map_or_else(|| root.join("assets/models"), PathBuf::from);
     let paths = PrnnPaths {
         encoder: models.join("prnn-encoder.onnx"),
         step: models.join("prnn-step.onnx"),

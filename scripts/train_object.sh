@@ -2,7 +2,7 @@
 # Trains parse3d's bundled object networks (contracts `silhouette-completion` and `point-cloud`, MODELS.md) from a
 # clean checkout, on the CPU:
 #
-#   scripts/train_object.sh [OUT_DIR] [MINUTES] [VARIANT_MINUTES] [CLOUD_MINUTES]
+#   scripts/train_object.sh [OUT_DIR] [MINUTES] [VARIANT_MINUTES] [CLOUD_MINUTES] [MASK_MINUTES]
 #
 # 1. data: `cargo run -p parse3d-object --example synth_objects` cuts the training samples out of parse3d-scene's
 #    synthetic scenes, seeds 0-799 (OUT_DIR/data/train-*), and the held-out samples, seeds 900000-900079
@@ -11,7 +11,9 @@
 #    10 minutes and at the end (OUT_DIR/completion/model.onnx, OUT_DIR/cloud/model.onnx);
 # 3. the mask-only completion and the RGB-only point-cloud variants, in parallel, VARIANT_MINUTES (default 30);
 # 4. the 4-channel point-cloud model resumed until CLOUD_MINUTES (default 145) of training in all, the learning
-#    rate's cosine restarted over the new budget (the shipped model: 40 minutes, then resumed to 145, 6,400 steps).
+#    rate's cosine restarted over the new budget (the shipped model: 40 minutes, then resumed to 145, 6,400 steps);
+# 5. the mask-only completion resumed likewise until MASK_MINUTES (default 140) in all (the figures of BENCHMARKS.md:
+#    30 minutes, then resumed to 140, 6,875 steps).
 # A rerun with the same OUT_DIR resumes each stopped training from its checkpoint. Copy the ONNX files to
 # assets/models/silhouette-completion.onnx and assets/models/point-cloud.onnx to ship them; the figures are
 # `python -m parse3d_train.object.evaluate` (BENCHMARKS.md, "Objects beyond occlusion").
@@ -21,6 +23,7 @@ OUT="$(realpath -m "${1:-$ROOT/runs/objects}")"
 MIN="${2:-40}"
 VMIN="${3:-30}"
 CMIN="${4:-145}"
+MMIN="${5:-140}"
 cd "$ROOT"
 VENV="${VENV:-$ROOT/.venv-train}"
 "$VENV/bin/python" -c "import torch, onnx, numpy" 2>/dev/null ||
@@ -41,4 +44,6 @@ wait
 train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$VMIN" > "$OUT/completion-mask.log" 2>&1 &
 train cloud "$OUT/data" "$OUT/cloud-rgb" --channels 3 --minutes "$VMIN" > "$OUT/cloud-rgb.log" 2>&1 &
 wait
-train cloud "$OUT/data" "$OUT/cloud" --minutes "$CMIN" >> "$OUT/cloud.log" 2>&1
+train cloud "$OUT/data" "$OUT/cloud" --minutes "$CMIN" >> "$OUT/cloud.log" 2>&1 &
+train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$MMIN" >> "$OUT/completion-mask.log" 2>&1 &
+wait

@@ -8,9 +8,9 @@
 # `parse3d synth-library --per-class 60 --seed 1` (480 models, 5 depth views each); the held-out library of the
 # figures in BENCHMARKS.md is `--per-class 5 --seed 2`. Training stops at the wall-clock budget (`--minutes`,
 # default 40) and resumes from OUT_DIR/checkpoint.pt when run again. Copy OUT_DIR/prnn-*.onnx and
-# OUT_DIR/prnn-bank.json to assets/models/ to ship them. The ground-truth sequences are the parser's cuboids of each
-# model (`python -m parse3d_train.prnn.parsed`, the seed's pipeline; it prints the parser's check against the parts);
-# pass `--sequences parts` to train on the models' parts instead.
+# OUT_DIR/prnn-bank.json to assets/models/ to ship them. The ground-truth sequences are the models' parts (the shipped
+# models); SEQUENCES=parser trains on the parser's cuboids of each model instead (`python -m parse3d_train.prnn.parsed`,
+# the seed's pipeline; it prints the parser's check against the parts; BENCHMARKS.md compares the two).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="$(realpath -m "${1:-$ROOT/runs/prnn}")"
@@ -24,10 +24,13 @@ mkdir -p "$OUT"
 [ -d "$OUT/library" ] || "$PARSE3D" synth-library --per-class 60 --seed 1 -o "$OUT/library"
 [ -d "$OUT/heldout" ] || "$PARSE3D" synth-library --per-class 5 --seed 2 -o "$OUT/heldout"
 cd "$ROOT/python"
-if ! ls "$OUT"/library/*/*.parsed.json > /dev/null 2>&1 && ! ls "$OUT"/library/*.parsed.json > /dev/null 2>&1; then
-  "$VENV/bin/python" -m parse3d_train.prnn.parsed "$OUT/library" --parse3d "$PARSE3D" | tee "$OUT/parsed.json"
+SEQUENCES="${SEQUENCES:-parts}"
+if [ "$SEQUENCES" = parser ] && [ ! -f "$OUT/parsed.json" ]; then
+  "$VENV/bin/python" -m parse3d_train.prnn.parsed "$OUT/library" --parse3d "$PARSE3D" > "$OUT/parsed.json.tmp"
+  mv "$OUT/parsed.json.tmp" "$OUT/parsed.json"
+  cat "$OUT/parsed.json"
 fi
-"$VENV/bin/python" -m parse3d_train.prnn.train "$OUT/library" "$OUT" --sequences parser "$@"
+"$VENV/bin/python" -m parse3d_train.prnn.train "$OUT/library" "$OUT" --sequences "$SEQUENCES" "$@"
 # The held-out depth maps and meshes of the BENCHMARKS.md figures; score the shipped (or these) models with
 #   PARSE3D_PRNN_EVAL=$OUT/eval cargo test -p parse3d-infer --test prnn_figures -- --ignored --nocapture
 [ -f "$OUT/eval/index.json" ] || "$VENV/bin/python" -m parse3d_train.prnn.heldout "$OUT/heldout" "$OUT/eval"

@@ -5,5 +5,6 @@
 - :mod:`.model`: the depth encoder (``prnn-encoder``) and the 3-layer LSTM step model with its mixture-density head
   (``prnn-step``), MODELS.md;
 - :mod:`.train`: the losses of Eq. 6.9-6.12, a wall-clock budget with resumable checkpoints, the ONNX export with
-  the contract metadata and the feature bank (``prnn-bank.json``).
+  the contract metadata and the feature bank (``prnn-bank.json``);
+- :mod:`.parsed`: the sequences of the seed's pipeline, every model parsed by ``parse3d fit-primitives``.
 """

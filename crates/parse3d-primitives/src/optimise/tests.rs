@@ -38,3 +38,24 @@ fn a_stage_never_loses_energy() {
     let after = maximise(&field, start, ROTATION, Budget { max_iters: 10, tolerance: 1e-3 });
     assert!(field.energy(&after) >= field.energy(&start));
 }
+
+/// A slab 36 x 36 x 3 voxels: a small box at its middle grows over most of
+/// it. argmin's L-BFGS stopped such a box at 10 x 4 voxels after two
+/// iterations (module docs).
+#[test]
+fn a_small_box_grows_over_a_wide_slab() {
+    let dims = [40, 40, 9];
+    let labels: Vec<bool> = (0..dims[0] * dims[1] * dims[2])
+        .map(|idx| {
+            let (i, j, k) = (idx / (dims[1] * dims[2]), idx / dims[2] % dims[1], idx % dims[2]);
+            (2..38).contains(&i) && (2..38).contains(&j) && (3..6).contains(&k)
+        })
+        .collect();
+    let labels = crate::field::VoxelLabels::new(dims, labels).unwrap();
+    let coarse = Field::on_voxels(&labels, 2.0, 2).unwrap();
+    let start = BoxParams::from_half_sizes([2.0; 3], [20.0, 20.0, 4.5], [0.0; 3]);
+    let p = alternate(&coarse, start, 1, Budget { max_iters: 15, tolerance: 1e-3 });
+    let h = p.half_sizes();
+    assert!(h[0] > 12.0 && h[1] > 12.0 && h[2] < 3.0, "{h:?}");
+    assert!(coarse.energy(&p) > 5.0 * coarse.energy(&start));
+}

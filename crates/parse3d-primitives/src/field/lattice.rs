@@ -61,13 +61,13 @@ impl VoxelLabels {
     }
 }
 
-/// Cells of `merge³` voxels with their counts of `Q` and `Q⁻` (module docs).
+/// Cells of `merge³` voxels with their counts of `Q` (module docs); the
+/// rest of each cell, the part beyond the grid included, is `Q⁻`.
 #[derive(Debug, Clone)]
 pub(super) struct Lattice {
     dims: [usize; 3],
     merge: usize,
     positive: Vec<f32>,
-    negative: Vec<f32>,
 }
 
 impl Lattice {
@@ -76,7 +76,7 @@ impl Lattice {
         let merge = merge.max(1);
         let dims = labels.dims.map(|d| d.div_ceil(merge));
         let n = dims.iter().product();
-        let (mut positive, mut negative) = (vec![0f32; n], vec![0f32; n]);
+        let mut positive = vec![0f32; n];
         let [nx, ny, nz] = labels.dims;
         let mut labels = labels.positive.iter();
         for i in 0..nx {
@@ -89,12 +89,7 @@ impl Lattice {
                 }
             }
         }
-        // The rest of each cell is Q⁻, the part of it beyond the grid included.
-        let full = (merge * merge * merge) as f32;
-        for (n, p) in negative.iter_mut().zip(&positive) {
-            *n = full - p;
-        }
-        Self { dims, merge, positive, negative }
+        Self { dims, merge, positive }
     }
 
     /// Voxels a side of a cell.
@@ -126,8 +121,9 @@ impl Lattice {
             return;
         }
         let n = self.dims.map(|d| d as i64);
-        // A cell beyond the grid is a full cell of Q⁻.
-        let w_out = -alpha * (self.merge * self.merge * self.merge) as f64;
+        // Voxels in a cell; a cell beyond the grid is a full cell of Q⁻.
+        let full = (self.merge * self.merge * self.merge) as f32;
+        let w_out = -alpha * f64::from(full);
         // Σw, Σw·g, Σw·s, Σw·d and Σw·g·d over the cells in the ball.
         let (mut sw, mut swg, mut sws) = (0.0, 0.0, 0.0);
         let (mut swd, mut swgd) = (Vector3::zeros(), Vector3::zeros());
@@ -152,10 +148,10 @@ impl Lattice {
                 if in_lo <= in_hi {
                     let flat = ((i * n[1] + j) * n[2]) as usize;
                     let (a, b) = (flat + in_lo as usize, flat + in_hi as usize);
-                    let cells = self.positive[a..=b].iter().zip(&self.negative[a..=b]);
                     let from = (in_lo - off) as usize;
-                    for (((&p, &q), &dz), &ez) in cells.zip(&axes.d[2][from..]).zip(&axes.e[2][from..]) {
-                        row.add(f64::from(p) - alpha * f64::from(q), dz, ez);
+                    for ((&p, &dz), &ez) in self.positive[a..=b].iter().zip(&axes.d[2][from..]).zip(&axes.e[2][from..])
+                    {
+                        row.add(f64::from(p) - alpha * f64::from(full - p), dz, ez);
                     }
                 }
                 let exy = ex * ey;

@@ -66,15 +66,13 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
         // `(M + τK) Xⁿ⁺¹ = M Xⁿ` as `(M + τK) Δ = −τK Xⁿ`: the right side does not change when the mesh moves
         // (K annihilates translations), so neither does the solve's accuracy.
         system.update(&x, &mesh.triangles, tau);
-        let (stiffness, mass) = (&system.stiffness, &system.mass);
         let mut b = vec![[0.0; 3]; x.len()];
-        stiffness.mul(&x, &mut b);
+        system.stiffness.mul(&x, &mut b);
         b.iter_mut().for_each(|v| *v = v.map(|c| -c));
-        let diagonal: Vec<f64> = stiffness.diagonal().iter().zip(mass).map(|(k, m)| k + m).collect();
-        let apply = |u: &[[f64; 3]], v: &mut [[f64; 3]]| {
-            stiffness.mul(u, v);
-            v.iter_mut().zip(u).zip(mass).for_each(|((vi, ui), m)| *vi = [0, 1, 2].map(|d| vi[d] + m * ui[d]));
-        };
+        // From here the matrix is `M + τK`: one product per conjugate-gradient iteration.
+        system.add_mass_to_diagonal();
+        let diagonal = system.stiffness.diagonal();
+        let apply = |u: &[[f64; 3]], v: &mut [[f64; 3]]| system.stiffness.mul(u, v);
         let s = pcg(apply, &diagonal, &b, &mut delta, params.tolerance, params.max_cg_iterations);
         if s.residual > 100.0 * params.tolerance {
             return Err(SurfaceError::NotConverged {
@@ -131,46 +129,39 @@ const MAX_WEIGHT: f64 = 10.0;
 /// `½(cot α + cot β)` is clamped to `[0, MAX_WEIGHT]`, which keeps `K` positive semi-definite and well
 /// conditioned on contoured meshes. Unused vertices get a unit mass (they stay put).
 struct Cotangent {
-    /// `τ K`.
+    /// `τ K` after [`Cotangent::update`], `M + τ K` after [`Cotangent::add_mass_to_diagonal`].
     stiffness: Csr,
     /// The lumped vertex areas.
     mass: Vec<f64>,
-    /// Per edge: its two vertices and the slots of `(i, j)` and `(j, i)` in `stiffness`.
+    /// Per edge `i < j`: its vertices and the slots of `(i, j)` and `(j, i)` in `stiffness`.
     edges: Vec<(u32, u32, usize, usize)>,
     /// The slot of each diagonal entry.
     diagonal: Vec<usize>,
-    /// Per triangle, the edge opposite each corner.
-    opposite: Vec<[u32; 3]>,
-    /// Per edge, the summed half cotangents (scratch).
+    /// Per triangle, the slot `(i, j)`, `i < j`, of the edge opposite each corner.
+    opposite: Vec<[usize; 3]>,
+    /// Per slot, the summed half cotangents of its edge (scratch; only the slots `(i, j)`, `i < j`, are used).
     weights: Vec<f64>,
 }
 
 impl Cotangent {
     /// The sparsity of the `n`-vertex mesh `tris` (valid indices, as `TriMesh::validate` checks).
     fn new(n: usize, tris: &[[u32; 3]]) -> Self {
-        let mut half: Vec<(u32, u32, usize)> = Vec::with_capacity(tris.len() * 3);
-        for (t, tri) in tris.iter().enumerate() {
-            for k in 0..3 {
-                let (i, j) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
-                half.push((i.min(j), i.max(j), 3 * t + k));
-            }
-        }
-        half.par_sort_unstable_by_key(|e| (e.0, e.1));
-        let mut opposite = vec![[0u32; 3]; tris.len()];
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
-        for &(i, j, slot) in &half {
-            if pairs.last() != Some(&(i, j)) {
-                pairs.push((i, j));
-            }
-            opposite[slot / 3][slot % 3] = (pairs.len() - 1) as u32;
-        }
-        let mut triplets: Vec<(u32, u32, f64)> = (0..n as u32).map(|i| (i, i, 0.0)).collect();
-        triplets.extend(pairs.iter().flat_map(|&(i, j)| [(i, j, 0.0), (j, i, 0.0)]));
-        let stiffness = Csr::from_triplets(n, triplets);
+        let pairs: Vec<(u32, u32)> = tris.iter().flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])]).collect();
+        let stiffness = Csr::symmetric_pattern(n, &pairs);
         let slot = |r: u32, c: u32| stiffness.slot(r, c).unwrap_or_default();
-        let edges = pairs.iter().map(|&(i, j)| (i, j, slot(i, j), slot(j, i))).collect();
+        let opposite = tris
+            .par_iter()
+            .map(|t| {
+                std::array::from_fn(|k| {
+                    let (i, j) = (t[(k + 1) % 3], t[(k + 2) % 3]);
+                    slot(i.min(j), i.max(j))
+                })
+            })
+            .collect();
+        let edges = stiffness.upper_entries().map(|(i, j, ij)| (i, j, ij, slot(j, i))).collect();
         let diagonal = (0..n as u32).map(|i| slot(i, i)).collect();
-        Self { edges, diagonal, opposite, weights: vec![0.0; pairs.len()], mass: vec![0.0; n], stiffness }
+        let weights = vec![0.0; stiffness.stored()];
+        Self { edges, diagonal, opposite, weights, mass: vec![0.0; n], stiffness }
     }
 
     /// Rewrites `τ K` and `M` for positions `x`.
@@ -186,18 +177,26 @@ impl Cotangent {
             for k in 0..3 {
                 let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
                 let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
-                self.weights[opp[k] as usize] += 0.5 * dot(u, v) / c;
+                self.weights[opp[k]] += 0.5 * dot(u, v) / c;
             }
         }
         self.mass.iter_mut().filter(|m| **m <= 0.0).for_each(|m| *m = 1.0);
         let vals = self.stiffness.values_mut();
         vals.fill(0.0);
-        for (&(i, j, ij, ji), w) in self.edges.iter().zip(&self.weights) {
-            let w = tau * w.clamp(0.0, MAX_WEIGHT);
+        for &(i, j, ij, ji) in &self.edges {
+            let w = tau * self.weights[ij].clamp(0.0, MAX_WEIGHT);
             vals[ij] = -w;
             vals[ji] = -w;
             vals[self.diagonal[i as usize]] += w;
             vals[self.diagonal[j as usize]] += w;
+        }
+    }
+
+    /// Adds the lumped masses to the diagonal of `τ K`, making it the step's matrix `M + τ K`.
+    fn add_mass_to_diagonal(&mut self) {
+        let vals = self.stiffness.values_mut();
+        for (&slot, m) in self.diagonal.iter().zip(&self.mass) {
+            vals[slot] += m;
         }
     }
 }

@@ -11,29 +11,64 @@ pub(crate) struct Csr {
 }
 
 impl Csr {
-    /// The `n × n` matrix summing the `(row, column, value)` triplets (repeats add up).
-    pub fn from_triplets(n: usize, mut t: Vec<(u32, u32, f64)>) -> Self {
-        t.par_sort_unstable_by_key(|e| (e.0, e.1));
-        let mut row_ptr = vec![0usize; n + 1];
-        let mut cols = Vec::with_capacity(t.len());
-        let mut vals: Vec<f64> = Vec::with_capacity(t.len());
-        let mut last = None;
-        for (r, c, v) in t {
-            if last == Some((r, c)) {
-                if let Some(x) = vals.last_mut() {
-                    *x += v;
+    /// The zero `n × n` matrix whose stored entries are the diagonal and `(i, j)` and `(j, i)` for every pair
+    /// (pairs may repeat and come in either order; every index below `n`, `i ≠ j`). Built by counting, with
+    /// one small sort per row, so it costs about one pass over the pairs.
+    pub fn symmetric_pattern(n: usize, pairs: &[(u32, u32)]) -> Self {
+        let mut row_ptr = vec![1usize; n + 1];
+        row_ptr[n] = 0;
+        for &(i, j) in pairs {
+            row_ptr[i as usize] += 1;
+            row_ptr[j as usize] += 1;
+        }
+        // Exclusive prefix sums: row r's entries go to `row_ptr[r]..row_ptr[r + 1]`.
+        let mut start = 0;
+        for v in row_ptr.iter_mut() {
+            let count = *v;
+            *v = start;
+            start += count;
+        }
+        let mut next = row_ptr[..n].to_vec();
+        let mut cols = vec![0u32; start];
+        let mut push = |r: u32, c: u32| {
+            cols[next[r as usize]] = c;
+            next[r as usize] += 1;
+        };
+        (0..n as u32).for_each(|r| push(r, r));
+        for &(i, j) in pairs {
+            push(i, j);
+            push(j, i);
+        }
+        // Sort and deduplicate each row in place, compacting the rows to the front.
+        let mut kept = 0;
+        for r in 0..n {
+            let (a, b) = (row_ptr[r], row_ptr[r + 1]);
+            cols[a..b].sort_unstable();
+            row_ptr[r] = kept;
+            for k in a..b {
+                if k == a || cols[k] != cols[k - 1] {
+                    cols[kept] = cols[k];
+                    kept += 1;
                 }
-                continue;
             }
-            last = Some((r, c));
-            row_ptr[r as usize + 1] += 1;
-            cols.push(c);
-            vals.push(v);
         }
-        for i in 0..n {
-            row_ptr[i + 1] += row_ptr[i];
-        }
-        Self { row_ptr, cols, vals }
+        row_ptr[n] = kept;
+        cols.truncate(kept);
+        Self { row_ptr, vals: vec![0.0; kept], cols }
+    }
+
+    /// The number of stored entries.
+    pub fn stored(&self) -> usize {
+        self.vals.len()
+    }
+
+    /// The stored entries `(row, column, slot)` with `column > row`, row by row.
+    pub fn upper_entries(&self) -> impl Iterator<Item = (u32, u32, usize)> + '_ {
+        (0..self.row_ptr.len() - 1).flat_map(move |r| {
+            (self.row_ptr[r]..self.row_ptr[r + 1])
+                .filter(move |&k| self.cols[k] as usize > r)
+                .map(move |k| (r as u32, self.cols[k], k))
+        })
     }
 
     /// The position in the value array of entry `(r, c)`, if it is stored.
@@ -111,21 +146,88 @@ fn dots<const N: usize>(par: bool, a: &[[f64; N]], b: &[[f64; N]]) -> [f64; N] {
     if !par {
         return a.iter().zip(b).fold([0.0; N], add);
     }
-    a.par_iter().zip(b).with_min_len(4096).fold(|| [0.0; N], add).reduce(
-        || [0.0; N],
-        |mut s, t| {
+    a.par_iter().zip(b).with_min_len(CHUNK).fold(|| [0.0; N], add).reduce(|| [0.0; N], add_sums)
+}
+
+/// Rows per task of the parallel vector passes.
+const CHUNK: usize = 2048;
+
+/// The element-wise sum of two pairs of per-column sums.
+fn add_sums<const N: usize>(mut s: [f64; N], t: [f64; N]) -> [f64; N] {
+    for d in 0..N {
+        s[d] += t[d];
+    }
+    s
+}
+
+/// Per-column `(rᵀ z, rᵀ r)` with `z = inv ∘ r`.
+type Sums<const N: usize> = ([f64; N], [f64; N]);
+
+/// The conjugate-gradient step of rows `x`, `r` (the slices of one chunk, with `p`, `ap` and `inv` from the
+/// same rows): `x += α p`, `r −= α Ap`, returning the chunk's [`Sums`] after the update.
+fn step_rows<const N: usize>(
+    alpha: &[f64; N],
+    x: &mut [[f64; N]],
+    r: &mut [[f64; N]],
+    p: &[[f64; N]],
+    ap: &[[f64; N]],
+    inv: &[f64],
+) -> Sums<N> {
+    let (mut rz, mut rr) = ([0.0; N], [0.0; N]);
+    for ((((xi, ri), pi), api), &m) in x.iter_mut().zip(r.iter_mut()).zip(p).zip(ap).zip(inv) {
+        for d in 0..N {
+            xi[d] += alpha[d] * pi[d];
+            ri[d] -= alpha[d] * api[d];
+            rz[d] += ri[d] * ri[d] * m;
+            rr[d] += ri[d] * ri[d];
+        }
+    }
+    (rz, rr)
+}
+
+/// [`step_rows`] over all rows, in parallel chunks when `par`.
+fn step<const N: usize>(
+    par: bool,
+    alpha: &[f64; N],
+    x: &mut [[f64; N]],
+    r: &mut [[f64; N]],
+    p: &[[f64; N]],
+    ap: &[[f64; N]],
+    inv: &[f64],
+) -> Sums<N> {
+    if !par {
+        return step_rows(alpha, x, r, p, ap, inv);
+    }
+    x.par_chunks_mut(CHUNK)
+        .zip(r.par_chunks_mut(CHUNK))
+        .zip(p.par_chunks(CHUNK).zip(ap.par_chunks(CHUNK)).zip(inv.par_chunks(CHUNK)))
+        .map(|((x, r), ((p, ap), inv))| step_rows(alpha, x, r, p, ap, inv))
+        .reduce(|| ([0.0; N], [0.0; N]), |a, b| (add_sums(a.0, b.0), add_sums(a.1, b.1)))
+}
+
+/// The new search direction `p = inv ∘ r + β p`, in parallel when `par`.
+fn next_direction<const N: usize>(par: bool, beta: &[f64; N], p: &mut [[f64; N]], r: &[[f64; N]], inv: &[f64]) {
+    let rows = |p: &mut [[f64; N]], r: &[[f64; N]], inv: &[f64]| {
+        for ((pi, ri), &m) in p.iter_mut().zip(r).zip(inv) {
             for d in 0..N {
-                s[d] += t[d];
+                pi[d] = ri[d] * m + beta[d] * pi[d];
             }
-            s
-        },
-    )
+        }
+    };
+    if par {
+        p.par_chunks_mut(CHUNK).zip(r.par_chunks(CHUNK).zip(inv.par_chunks(CHUNK))).for_each(|(p, (r, inv))| {
+            rows(p, r, inv);
+        });
+    } else {
+        rows(p, r, inv);
+    }
 }
 
 /// Solves `A x = b` (symmetric positive definite `A`, given as `apply(x, y)`: `y = A x`, and its diagonal)
 /// by conjugate gradients with a Jacobi preconditioner, from the initial `x`, until every column's relative
 /// residual is below `tol` or `max_iter` iterations ran. Systems of fewer than [`PARALLEL_ROWS`] rows run
-/// on the calling thread.
+/// on the calling thread. Each iteration is the product and three passes over the vectors (`pᵀAp`; the
+/// updates of `x` and `r` with both of `r`'s dot products; the new direction); `z = M⁻¹ r` is never stored.
 pub(crate) fn pcg<const N: usize>(
     apply: impl Fn(&[[f64; N]], &mut [[f64; N]]),
     diag: &[f64],
@@ -141,29 +243,25 @@ pub(crate) fn pcg<const N: usize>(
     apply(x, &mut r);
     for_each_row(par, &mut r, |i, ri| *ri = std::array::from_fn(|d| b[i][d] - ri[d]));
     let bnorm = dots(par, b, b).map(|v| v.sqrt().max(f64::MIN_POSITIVE));
-    let mut z: Vec<[f64; N]> = r.iter().zip(&inv).map(|(ri, m)| ri.map(|v| v * m)).collect();
-    let mut p = z.clone();
+    let mut p: Vec<[f64; N]> = r.iter().zip(&inv).map(|(ri, m)| ri.map(|v| v * m)).collect();
     let mut ap = vec![[0.0; N]; n];
-    let mut rz = dots(par, &r, &z);
-    let residual_of = |r: &[[f64; N]]| {
-        let rr = dots(par, r, r);
-        (0..N).map(|d| rr[d].sqrt() / bnorm[d]).fold(0.0, f64::max)
-    };
-    let mut residual = residual_of(&r);
+    let mut rz = dots(par, &r, &p);
+    let residual_of = |rr: [f64; N]| (0..N).map(|d| rr[d].sqrt() / bnorm[d]).fold(0.0, f64::max);
+    let mut residual = residual_of(dots(par, &r, &r));
     let mut iterations = 0;
     while residual > tol && iterations < max_iter {
         apply(&p, &mut ap);
         let pap = dots(par, &p, &ap);
         let alpha: [f64; N] = std::array::from_fn(|d| if pap[d] > 0.0 { rz[d] / pap[d] } else { 0.0 });
-        for_each_row(par, x, |i, xi| (0..N).for_each(|d| xi[d] += alpha[d] * p[i][d]));
-        for_each_row(par, &mut r, |i, ri| (0..N).for_each(|d| ri[d] -= alpha[d] * ap[i][d]));
-        for_each_row(par, &mut z, |i, zi| *zi = r[i].map(|v| v * inv[i]));
-        let rz_new = dots(par, &r, &z);
+        let (rz_new, rr) = step(par, &alpha, x, &mut r, &p, &ap, &inv);
         let beta: [f64; N] = std::array::from_fn(|d| if rz[d] > 0.0 { rz_new[d] / rz[d] } else { 0.0 });
         rz = rz_new;
-        for_each_row(par, &mut p, |i, pi| (0..N).for_each(|d| pi[d] = z[i][d] + beta[d] * pi[d]));
+        next_direction(par, &beta, &mut p, &r, &inv);
         iterations += 1;
-        residual = residual_of(&r);
+        residual = residual_of(rr);
     }
     Solve { iterations, residual }
 }
+
+#[cfg(test)]
+mod tests;

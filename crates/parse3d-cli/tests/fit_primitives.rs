@@ -46,6 +46,7 @@ fn an_l_shaped_mesh_is_fitted_written_and_scored() {
     assert!(eval.status.success(), "{}", String::from_utf8_lossy(&eval.stderr));
     let score: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     assert!(score["iou_30"].as_f64().unwrap() > 0.3, "{score}");
+    assert!(score["iou_30_voxelised"].as_f64().unwrap() > 0.3, "{score}");
 }
 
 #[test]

@@ -29,8 +29,9 @@ const CHAIRS: [&str; 5] = [
     "trimesh_chair_model.obj",
 ];
 
-/// One real chair's parse: name, primitives, parse seconds, IoU at 30³, surface distance.
-type ChairRow = (String, usize, f64, f64, f64);
+/// One real chair's parse: name, primitives, parse seconds, IoU at 30³ (the seed's protocol, and both sides
+/// voxelised), surface distance.
+type ChairRow = (String, usize, f64, [f64; 2], f64);
 
 /// Parses each real chair.
 fn parse_chairs() -> Option<Vec<ChairRow>> {
@@ -43,7 +44,7 @@ fn parse_chairs() -> Option<Vec<ChairRow>> {
         let r = parse(&shape.points, &ParseParams::default()).unwrap();
         let secs = t.elapsed().as_secs_f64();
         let c = cuboids(&r);
-        let iou = metrics::iou(&c, &mesh).unwrap();
+        let iou = [metrics::iou(&c, &mesh).unwrap(), metrics::iou_voxelised(&c, &mesh).unwrap()];
         let d = metrics::surface_to_surface(&c, &mesh).unwrap().normalised;
         out.push((name.to_string(), c.len(), secs, iou, d));
     }
@@ -55,11 +56,11 @@ fn real_chairs_parse() {
     let Some(rows) = parse_chairs() else { return };
     for (name, n, _, iou, d) in &rows {
         assert!(*n >= 2, "{name}: {n} primitives");
-        assert!(*iou > 0.4, "{name}: IoU {iou}");
+        assert!(iou[0] > 0.4, "{name}: IoU {iou:?}");
         assert!(*d < 0.1, "{name}: surface distance {d}");
     }
     // BENCHMARKS.md: 0.56 with the default seed, 0.55-0.60 over seeds 0-3.
-    let mean = rows.iter().map(|r| r.3).sum::<f64>() / rows.len() as f64;
+    let mean = rows.iter().map(|r| r.3[0]).sum::<f64>() / rows.len() as f64;
     assert!(mean > 0.53, "mean IoU {mean}");
 }
 
@@ -68,14 +69,16 @@ fn real_chairs_parse() {
 fn figures_real_chairs() {
     let Some(rows) = parse_chairs() else { return };
     for (name, n, secs, iou, d) in rows {
-        println!("| {name} | {n} | {secs:.3} | {iou:.3} | {d:.4} |");
+        println!("| {name} | {n} | {secs:.3} | {:.3} | {:.3} | {d:.4} |", iou[0], iou[1]);
     }
 }
 
 #[test]
 #[ignore = "figures for BENCHMARKS.md"]
 fn figures_procedural_furniture() {
-    let (mut within, mut total, mut iou_sum) = (0, 0, 0.0);
+    let (mut within, mut total) = (0, 0);
+    // Mean IoU of the parse and of the generator's own parts, by the seed's protocol and both sides voxelised.
+    let (mut parse_iou, mut truth_iou) = ([0.0; 2], [0.0; 2]);
     for class in FurnitureClass::ALL {
         for seed in 1000..1005u64 {
             let f = generate(class, seed);
@@ -84,20 +87,37 @@ fn figures_procedural_furniture() {
             let t = Instant::now();
             let r = parse(&shape.points, &ParseParams { max_primitives: 24, ..ParseParams::default() }).unwrap();
             let secs = t.elapsed().as_secs_f64();
-            let iou = metrics::iou(&cuboids(&r), &mesh).unwrap();
+            let parts: Vec<Cuboid> = f.parts.iter().map(|p| p.cuboid).collect();
+            let scores = |c: &[Cuboid]| [metrics::iou(c, &mesh).unwrap(), metrics::iou_voxelised(c, &mesh).unwrap()];
+            let (iou, truth) = (scores(&cuboids(&r)), scores(&parts));
             let ok = r.primitives.len().abs_diff(f.parts.len()) <= 1;
             within += usize::from(ok);
             total += 1;
-            iou_sum += iou;
+            for k in 0..2 {
+                parse_iou[k] += iou[k];
+                truth_iou[k] += truth[k];
+            }
             println!(
-                "{} {seed}: parts {} primitives {} IoU {iou:.3} {secs:.3} s",
+                "{} {seed}: parts {} primitives {} IoU {:.3} (both voxelised {:.3}; the parts themselves {:.3} / {:.3}) \
+                 {secs:.3} s",
                 class.name(),
                 f.parts.len(),
-                r.primitives.len()
+                r.primitives.len(),
+                iou[0],
+                iou[1],
+                truth[0],
+                truth[1]
             );
         }
     }
-    println!("part count within ±1: {within}/{total}; mean IoU {:.3}", iou_sum / total as f64);
+    let n = total as f64;
+    println!(
+        "part count within ±1: {within}/{total}; mean IoU {:.3}, both voxelised {:.3}; the parts themselves {:.3} / {:.3}",
+        parse_iou[0] / n,
+        parse_iou[1] / n,
+        truth_iou[0] / n,
+        truth_iou[1] / n
+    );
 }
 
 #[test]

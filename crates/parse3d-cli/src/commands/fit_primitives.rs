@@ -113,11 +113,13 @@ pub fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let cuboids = output::read_cuboids(&text, &args.primitives.display().to_string())?;
     let mesh = load_mesh(&args.mesh)?;
     let iou = metrics::iou(&cuboids, &mesh)?;
+    let iou_voxelised = metrics::iou_voxelised(&cuboids, &mesh)?;
     let distance = metrics::surface_to_surface(&cuboids, &mesh)?;
     if args.json {
         let doc = serde_json::json!({
             "primitives": cuboids.len(),
             "iou_30": iou,
+            "iou_30_voxelised": iou_voxelised,
             "surface_distance": distance.normalised,
             "surface_distance_m": 0.5 * (distance.a_to_b + distance.b_to_a),
         });
@@ -125,6 +127,7 @@ pub fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     } else {
         println!("primitives: {}", cuboids.len());
         println!("3D IoU (30^3): {iou:.4}");
+        println!("3D IoU (30^3, both voxelised): {iou_voxelised:.4}");
         println!("surface distance / diameter: {:.5}", distance.normalised);
     }
     Ok(())

@@ -91,3 +91,27 @@ def test_parser_sequences_use_the_parts_frame_and_a_looser_mirror(tmp_path):
     assert d["depths"].shape == (data.VIEWS, 64, 64)
     with pytest.raises(ValueError, match="sequences"):
         data.build(str(tmp_path), sequences="mesh")
+
+
+def _corners(centre, size, rotation):
+    signs = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+    pts = np.asarray(centre) + (signs * np.asarray(size) / 2) @ np.asarray(rotation).T
+    return np.array(sorted(map(tuple, np.round(pts, 6))))
+
+
+def test_canonical_box_is_the_same_box_with_the_smallest_rotation():
+    from parse3d_train.prnn.parsed import canonical_box
+
+    c, s = [0.1, -0.2, 0.3], [0.4, 0.1, 0.7]
+    quarter = data.axis_rotation(2, np.pi / 2)
+    cc, ss, rr = canonical_box(c, s, quarter)
+    assert np.allclose(rr, np.eye(3)) and np.allclose(ss, [0.1, 0.4, 0.7])
+    assert np.allclose(_corners(c, s, quarter), _corners(cc, ss, rr))
+    # A residual turn of half a degree about x snaps to the axes; 30 degrees about z is kept.
+    _, _, rr = canonical_box(c, s, data.axis_rotation(0, np.radians(0.5)))
+    assert np.allclose(rr, np.eye(3))
+    turned = data.axis_rotation(2, np.radians(30)) @ data.axis_rotation(0, np.pi / 2)
+    cc, ss, rr = canonical_box(c, s, turned)
+    assert data.rotation_axis_angle(np.array(rr)) == pytest.approx((2, np.radians(30)))
+    assert np.allclose(_corners(c, s, turned), _corners(cc, ss, rr))
+    assert np.isclose(np.linalg.det(rr), 1.0)

@@ -7,6 +7,11 @@ of a ``parse3d synth-library`` folder, ``NAME.parsed.json``: ``{"parts": [...]}`
 written as closed boxes (``NAME.boxes.obj``, the solid the depth maps of :mod:`.data` render), so parser and depth see
 the same shape. The parts are the exact answer, so the run also prints the parser's check on the library: the
 primitive count against the part count, and the 30³ IoU of the parse (``parse3d eval-primitives``).
+
+Each cuboid is written in a canonical form first (:func:`canonical_box`): the same box, with its axes relabelled so
+that its rotation is the smallest one, and snapped to the identity within ``SNAP_DEGREES``. The parser's boxes of
+axis-aligned parts come out turned by a fraction of a degree about arbitrary axes, or by a right angle with two sizes
+swapped; unsnapped, the step model's rotation-axis labels of such boxes are noise.
 ``train --sequences parser`` then trains on these instead of the parts.
 """
 
@@ -25,6 +30,37 @@ from . import data
 from .heldout import write_obj
 
 
+SNAP_DEGREES = 2.0
+"""Rotations of a canonical box within this angle of the identity are snapped to it (the parser's residual turn of
+an axis-aligned part is a fraction of a degree; the generator's own turned parts are not near it)."""
+
+
+def canonical_box(centre, size, rotation, snap_degrees: float = SNAP_DEGREES):
+    """The same box as ``(centre, size, rotation)`` (world_from_box, columns the box axes) with its axes permuted
+    and their signs chosen so that the rotation is nearest the identity, and snapped to it within ``snap_degrees``.
+    Returns ``(centre, size, rotation)`` as lists."""
+    r = np.asarray(rotation, float)
+    s = np.asarray(size, float)
+    # World axis k takes the box axis most aligned with it (a greedy assignment, largest alignment first).
+    order = sorted(((abs(r[k, j]), k, j) for k in range(3) for j in range(3)), reverse=True)
+    take, used_k, used_j = {}, set(), set()
+    for _, k, j in order:
+        if k not in used_k and j not in used_j:
+            take[k] = j
+            used_k.add(k)
+            used_j.add(j)
+    cols = [take[k] for k in range(3)]
+    q = r[:, cols] * np.sign([r[k, cols[k]] or 1.0 for k in range(3)])
+    if np.linalg.det(q) < 0:
+        # A reflection: flip the least aligned axis back (the box is the same either way).
+        k = int(np.argmin([abs(q[i, i]) for i in range(3)]))
+        q[:, k] = -q[:, k]
+    angle = np.degrees(np.arccos(np.clip((np.trace(q) - 1.0) / 2.0, -1.0, 1.0)))
+    if angle < snap_degrees:
+        q = np.eye(3)
+    return list(map(float, centre)), [float(s[j]) for j in cols], q.tolist()
+
+
 def model_boxes(parts):
     """The parts as ``(centre, size, rotation)`` in the model frame."""
     return [(np.array(p["centre"], float), np.array(p["size"], float), np.array(p["rotation"], float)) for p in parts]
@@ -40,7 +76,8 @@ def parse_one(parse3d: str, name: str, parts: list, folder: str) -> dict:
             prims = json.load(fh)["primitives"]
         ev = subprocess.run([parse3d, "eval-primitives", os.path.join(tmp, "primitives.json"), obj, "--json"],
                             check=True, capture_output=True, text=True)
-    out = {"parts": [{"centre": p["centre"], "size": p["size"], "rotation": p["rotation"]} for p in prims]}
+    boxes = [canonical_box(p["centre"], p["size"], p["rotation"]) for p in prims]
+    out = {"parts": [{"centre": c, "size": sz, "rotation": r} for c, sz, r in boxes]}
     tmp_path = os.path.join(folder, name + ".parsed.json.tmp")
     with open(tmp_path, "w") as fh:
         json.dump(out, fh)

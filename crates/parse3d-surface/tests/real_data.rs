@@ -108,9 +108,10 @@ fn noisy_samples(mesh: &TriMesh, n: usize, noise: f32, outliers: f64, seed: u64)
 }
 
 #[test]
-#[ignore = "a figure for BENCHMARKS.md: the chair misses issue 13's EMD target (its thin legs are lost), an open item"]
+#[ignore = "a figure for BENCHMARKS.md: issue 13's EMD target is not met (bunny +1 %, chair +13 % over the raw cloud), an open item"]
 fn refinement_of_noisy_samples_lowers_the_emd_to_the_true_surface() {
     let Some(meshes) = meshes() else { return };
+    let mut worse = Vec::new();
     for (name, mesh) in meshes {
         let truth = sample_surface(&mesh, 2466, 5).unwrap().points;
         let raw = noisy_samples(&mesh, 4096, 0.01, 0.05, 6);
@@ -128,8 +129,10 @@ fn refinement_of_noisy_samples_lowers_the_emd_to_the_true_surface() {
             100.0 * (emd_ref / emd_raw - 1.0),
             100.0 * (cd_ref / cd_raw - 1.0)
         );
-        assert!(emd_ref < emd_raw, "{name}: EMD {emd_raw} -> {emd_ref}");
+        worse.extend((emd_ref >= emd_raw).then(|| format!("{name}: EMD {emd_raw} -> {emd_ref}")));
     }
+    // Every mesh is printed first: the figure of each is wanted even when another misses.
+    assert!(worse.is_empty(), "{worse:?}");
 }
 
 /// The refinement's stages one by one, timed (the outlier filter is left out).

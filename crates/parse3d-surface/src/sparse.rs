@@ -152,7 +152,7 @@ fn dots<const N: usize>(par: bool, a: &[[f64; N]], b: &[[f64; N]]) -> [f64; N] {
 /// Rows per task of the parallel vector passes.
 const CHUNK: usize = 2048;
 
-/// The element-wise sum of two pairs of per-column sums.
+/// The element-wise sum of two per-column sums.
 fn add_sums<const N: usize>(mut s: [f64; N], t: [f64; N]) -> [f64; N] {
     for d in 0..N {
         s[d] += t[d];
@@ -163,29 +163,8 @@ fn add_sums<const N: usize>(mut s: [f64; N], t: [f64; N]) -> [f64; N] {
 /// Per-column `(rᵀ z, rᵀ r)` with `z = inv ∘ r`.
 type Sums<const N: usize> = ([f64; N], [f64; N]);
 
-/// The conjugate-gradient step of rows `x`, `r` (the slices of one chunk, with `p`, `ap` and `inv` from the
-/// same rows): `x += α p`, `r −= α Ap`, returning the chunk's [`Sums`] after the update.
-fn step_rows<const N: usize>(
-    alpha: &[f64; N],
-    x: &mut [[f64; N]],
-    r: &mut [[f64; N]],
-    p: &[[f64; N]],
-    ap: &[[f64; N]],
-    inv: &[f64],
-) -> Sums<N> {
-    let (mut rz, mut rr) = ([0.0; N], [0.0; N]);
-    for ((((xi, ri), pi), api), &m) in x.iter_mut().zip(r.iter_mut()).zip(p).zip(ap).zip(inv) {
-        for d in 0..N {
-            xi[d] += alpha[d] * pi[d];
-            ri[d] -= alpha[d] * api[d];
-            rz[d] += ri[d] * ri[d] * m;
-            rr[d] += ri[d] * ri[d];
-        }
-    }
-    (rz, rr)
-}
-
-/// [`step_rows`] over all rows, in parallel chunks when `par`.
+/// The conjugate-gradient step `x += α p`, `r −= α Ap`, returning the [`Sums`] after the update, in parallel
+/// chunks when `par`.
 fn step<const N: usize>(
     par: bool,
     alpha: &[f64; N],
@@ -195,13 +174,25 @@ fn step<const N: usize>(
     ap: &[[f64; N]],
     inv: &[f64],
 ) -> Sums<N> {
+    let rows = |x: &mut [[f64; N]], r: &mut [[f64; N]], p: &[[f64; N]], ap: &[[f64; N]], inv: &[f64]| {
+        let (mut rz, mut rr) = ([0.0; N], [0.0; N]);
+        for ((((xi, ri), pi), api), &m) in x.iter_mut().zip(r.iter_mut()).zip(p).zip(ap).zip(inv) {
+            for d in 0..N {
+                xi[d] += alpha[d] * pi[d];
+                ri[d] -= alpha[d] * api[d];
+                rz[d] += ri[d] * ri[d] * m;
+                rr[d] += ri[d] * ri[d];
+            }
+        }
+        (rz, rr)
+    };
     if !par {
-        return step_rows(alpha, x, r, p, ap, inv);
+        return rows(x, r, p, ap, inv);
     }
     x.par_chunks_mut(CHUNK)
         .zip(r.par_chunks_mut(CHUNK))
         .zip(p.par_chunks(CHUNK).zip(ap.par_chunks(CHUNK)).zip(inv.par_chunks(CHUNK)))
-        .map(|((x, r), ((p, ap), inv))| step_rows(alpha, x, r, p, ap, inv))
+        .map(|((x, r), ((p, ap), inv))| rows(x, r, p, ap, inv))
         .reduce(|| ([0.0; N], [0.0; N]), |a, b| (add_sums(a.0, b.0), add_sums(a.1, b.1)))
 }
 

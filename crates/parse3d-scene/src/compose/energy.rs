@@ -114,21 +114,25 @@ impl<'g> State<'g> {
     }
 
     /// The terms pixel `p` would have with `entries` of the toggled items
-    /// (`None` where an item does not touch `p`) toggled.
-    fn toggled_terms(&self, p: usize, flips: &[u32], entries: &[Option<&Entry>]) -> Terms {
-        let removed = |e: &&Entry| !flips.iter().any(|&i| i == e.item && self.selected[i as usize]);
-        let added =
-            flips.iter().zip(entries).filter_map(|(&i, e)| (!self.selected[i as usize]).then_some(*e).flatten());
-        let all = self.kept[p].iter().filter(removed).chain(added);
-        pixel_terms(all, self.grid.observed[p], self.grid.p_object[p], &self.k)
+    /// (`None` where an item does not touch `p`) toggled. The pixel's entries
+    /// after the toggle are gathered into `buf` once (`pixel_terms` walks
+    /// them several times, its overlap term pairwise).
+    fn toggled_terms(&self, p: usize, flips: &[u32], entries: &[Option<&Entry>], buf: &mut Vec<Entry>) -> Terms {
+        buf.clear();
+        buf.extend(self.kept[p].iter().filter(|e| !flips.iter().any(|&i| i == e.item && self.selected[i as usize])));
+        buf.extend(
+            flips.iter().zip(entries).filter_map(|(&i, e)| (!self.selected[i as usize]).then_some(*e).flatten()),
+        );
+        pixel_terms(buf.iter(), self.grid.observed[p], self.grid.p_object[p], &self.k)
     }
 
     /// The change of the weighted sum (not yet divided by the pixel count)
     /// when `flips` (one or two distinct items) are toggled.
     pub fn delta(&self, flips: &[u32], weights: &[f64; 4]) -> f64 {
         let mut d = 0.0;
+        let mut buf = Vec::new();
         for_union(self.grid, flips, |p, entries| {
-            let new = self.toggled_terms(p, flips, entries);
+            let new = self.toggled_terms(p, flips, entries, &mut buf);
             let old = &self.terms[p];
             for t in 0..4 {
                 d += weights[t] * (f64::from(new[t]) - f64::from(old[t]));
@@ -139,8 +143,8 @@ impl<'g> State<'g> {
 
     /// Toggles `flips` and updates the entries and terms of the pixels they touch.
     pub fn apply(&mut self, flips: &[u32]) {
-        let mut updates = Vec::new();
-        for_union(self.grid, flips, |p, entries| updates.push((p, self.toggled_terms(p, flips, entries))));
+        let (mut updates, mut buf) = (Vec::new(), Vec::new());
+        for_union(self.grid, flips, |p, entries| updates.push((p, self.toggled_terms(p, flips, entries, &mut buf))));
         for &i in flips {
             let now = !self.selected[i as usize];
             self.selected[i as usize] = now;

@@ -8,7 +8,9 @@
   seed): IoU x 100 of the full silhouette, of its visible part and of its occluded part (Table 5.4's columns; the
   occluded part is scored on the pixels outside the visible mask, over the samples whose occluded part has at least
   100 crop pixels), each the mean over samples, in the 224 x 224 crop; against the visible-mask baseline
-  (prediction = visible mask).
+  (prediction = visible mask). Each model is scored twice: its thresholded output, and that output's union with the
+  visible mask, which is what the object chain keeps (``parse3d_object::chain``: a completion adds pixels, it never
+  removes seen ones); the ``... + visible`` rows.
 - **Real Pix3D masks** (``DIR/mask/<class>/*.png``) with pasted occluders (other Pix3D masks, scaled to 0.5-0.8 of the
   object's box and centred inside it; 8 per mask; 35-85 % of the object left visible): the mask-only model (Pix3D's
   images are not in the data), crop by the visible mask, full IoU per class against the visible baseline.
@@ -73,7 +75,7 @@ def _summary(rows):
 def eval_completion(data: ObjectData, models: dict, pasted: bool, seed: int = 7, limit: int = 0):
     """Scores of each model and of the visible baseline on the held-out samples (module doc)."""
     rng = np.random.default_rng(seed)
-    rows = {name: [] for name in list(models) + ["visible baseline"]}
+    rows = {name: [] for name in list(models) + [m + " + visible" for m in models] + ["visible baseline"]}
     for k in range(min(limit, len(data)) if limit else len(data)):
         rgb = data.get(k, "rgb").astype(np.float32) / 255.0
         vis = data.get(k, "visible").astype(np.float32) / 255.0
@@ -87,6 +89,7 @@ def eval_completion(data: ObjectData, models: dict, pasted: bool, seed: int = 7,
             x = np.concatenate([rgb, vis[None]], 0) if channels == 4 else vis[None]
             pred = _run(sess, x)[0][0, 0] >= 0.0
             rows[name].append(completion_scores(pred, visb, gt))
+            rows[name + " + visible"].append(completion_scores(pred | visb, visb, gt))
         rows["visible baseline"].append(completion_scores(visb, visb, gt))
     return {name: _summary(r) for name, r in rows.items()}
 
@@ -140,8 +143,9 @@ def eval_pix3d(root: str, sess, trials: int = 8, seed: int = 11):
             vc = ocrop.crop_mask(vis, b)
             gt = ocrop.crop_mask(full, b) >= 0.5
             pred = _run(sess, vc[None])[0][0, 0] >= 0.0
-            d = per_class.setdefault(cls, {"model": [], "visible baseline": []})
+            d = per_class.setdefault(cls, {"model": [], "model + visible": [], "visible baseline": []})
             d["model"].append(completion_scores(pred, vc >= 0.5, gt))
+            d["model + visible"].append(completion_scores(pred | (vc >= 0.5), vc >= 0.5, gt))
             d["visible baseline"].append(completion_scores(vc >= 0.5, vc >= 0.5, gt))
     return {cls: {name: _summary(r) for name, r in d.items()} | {"masks": sum(1 for c, _ in masks if c == cls)}
             for cls, d in sorted(per_class.items())}

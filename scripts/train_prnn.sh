@@ -8,9 +8,10 @@
 # `parse3d synth-library --per-class 60 --seed 1` (480 models, 5 depth views each); the held-out library of the
 # figures in BENCHMARKS.md is `--per-class 5 --seed 2`. Training stops at the wall-clock budget (`--minutes`,
 # default 40) and resumes from OUT_DIR/checkpoint.pt when run again. Copy OUT_DIR/prnn-*.onnx and
-# OUT_DIR/prnn-bank.json to assets/models/ to ship them. The ground-truth sequences are the models' parts (the shipped
-# models); SEQUENCES=parser trains on the parser's cuboids of each model instead (`python -m parse3d_train.prnn.parsed`,
-# the seed's pipeline; it prints the parser's check against the parts; BENCHMARKS.md compares the two).
+# OUT_DIR/prnn-bank.json to assets/models/ to ship them. The ground-truth sequences are the parser's cuboids of each
+# model, the seed's pipeline (`python -m parse3d_train.prnn.parsed`, each cuboid in canonical form; it prints the
+# parser's check against the parts): the shipped models, 40 minutes. SEQUENCES=parts trains on the models' exact
+# parts instead (the earlier shipped models; BENCHMARKS.md compares the two).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="$(realpath -m "${1:-$ROOT/runs/prnn}")"
@@ -24,7 +25,7 @@ mkdir -p "$OUT"
 [ -d "$OUT/library" ] || "$PARSE3D" synth-library --per-class 60 --seed 1 -o "$OUT/library"
 [ -d "$OUT/heldout" ] || "$PARSE3D" synth-library --per-class 5 --seed 2 -o "$OUT/heldout"
 cd "$ROOT/python"
-SEQUENCES="${SEQUENCES:-parts}"
+SEQUENCES="${SEQUENCES:-parser}"
 if [ "$SEQUENCES" = parser ] && [ ! -f "$OUT/parsed.json" ]; then
   "$VENV/bin/python" -m parse3d_train.prnn.parsed "$OUT/library" --parse3d "$PARSE3D" > "$OUT/parsed.json.tmp"
   mv "$OUT/parsed.json.tmp" "$OUT/parsed.json"

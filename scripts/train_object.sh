@@ -12,10 +12,11 @@
 # 3. the mask-only completion and the RGB-only point-cloud variants, in parallel, VARIANT_MINUTES (default 30);
 # 4. the 4-channel point-cloud model resumed until CLOUD_MINUTES (default 145) of training in all, the learning
 #    rate's cosine restarted over the new budget (the shipped model: 40 minutes, then resumed to 145, 6,400 steps);
-# 5. the mask-only completion resumed likewise until MASK_MINUTES (default 140) in all (the figures of BENCHMARKS.md:
-#    30 minutes, then resumed to 140, 6,875 steps).
-# A rerun with the same OUT_DIR resumes each stopped training from its checkpoint. Copy the ONNX files to
-# assets/models/silhouette-completion.onnx and assets/models/point-cloud.onnx to ship them; the figures are
+# 5. the mask-only completion resumed likewise, to 140 minutes and then to MASK_MINUTES (default 265) in all (the
+#    shipped silhouette-completion-mask.onnx: 30 minutes, 140 (6,875 steps), then 265 (12,509 steps)).
+# A rerun with the same OUT_DIR resumes each stopped training from its checkpoint. Copy OUT_DIR/completion,
+# completion-mask and cloud's model.onnx to assets/models/silhouette-completion.onnx,
+# silhouette-completion-mask.onnx and point-cloud.onnx to ship them; the figures are
 # `python -m parse3d_train.object.evaluate` (BENCHMARKS.md, "Objects beyond occlusion").
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -23,7 +24,7 @@ OUT="$(realpath -m "${1:-$ROOT/runs/objects}")"
 MIN="${2:-40}"
 VMIN="${3:-30}"
 CMIN="${4:-145}"
-MMIN="${5:-140}"
+MMIN="${5:-265}"
 cd "$ROOT"
 VENV="${VENV:-$ROOT/.venv-train}"
 "$VENV/bin/python" -c "import torch, onnx, numpy" 2>/dev/null ||
@@ -45,5 +46,7 @@ train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$VMI
 train cloud "$OUT/data" "$OUT/cloud-rgb" --channels 3 --minutes "$VMIN" > "$OUT/cloud-rgb.log" 2>&1 &
 wait
 train cloud "$OUT/data" "$OUT/cloud" --minutes "$CMIN" >> "$OUT/cloud.log" 2>&1 &
-train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$MMIN" >> "$OUT/completion-mask.log" 2>&1 &
+# The shipped mask-only model's two resumes: to 140 minutes (each resume restarts the cosine schedule), then on.
+(train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$((MMIN < 140 ? MMIN : 140))" &&
+  train completion "$OUT/data" "$OUT/completion-mask" --channels 1 --minutes "$MMIN") >> "$OUT/completion-mask.log" 2>&1 &
 wait

@@ -268,6 +268,69 @@ fn the_bundled_models_run_from_the_checkout() {
 }
 
 #[test]
+fn the_bundled_mask_only_completion_fills_a_box_with_a_corner_hidden() {
+    if !have_runtime() {
+        return;
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let model = root.join("assets/models/silhouette-completion-mask.onnx");
+    if !model.is_file() {
+        assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {} is missing", model.display());
+        eprintln!("skipping: no {}", model.display());
+        return;
+    }
+    // A 120 x 140 box whose lower right 60 x 80 quarter is hidden, on a white image.
+    let (w, h) = (320, 240);
+    let inside = |x: usize, y: usize| (100..220).contains(&x) && (60..200).contains(&y);
+    let hidden = |x: usize, y: usize| (160..220).contains(&x) && (120..200).contains(&y);
+    let mut img = Image::from_vec(w, h, 3, vec![255u8; w * h * 3]).unwrap();
+    let mut mask = Image::<u8>::new(w, h, 1);
+    for y in 0..h {
+        for x in 0..w {
+            if inside(x, y) {
+                img.data_mut()[3 * (y * w + x)..3 * (y * w + x) + 3].copy_from_slice(&[120, 80, 40]);
+                if !hidden(x, y) {
+                    mask.data_mut()[y * w + x] = 255;
+                }
+            }
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (i, m, out) = (dir.path().join("box.png"), dir.path().join("mask.png"), dir.path().join("out"));
+    save_png(&img, &i).unwrap();
+    save_png(&mask, &m).unwrap();
+    let args: [&OsStr; 8] = [
+        i.as_ref(),
+        "--mask".as_ref(),
+        m.as_ref(),
+        "--completion".as_ref(),
+        model.as_ref(),
+        "--no-refine".as_ref(),
+        "-o".as_ref(),
+        out.as_ref(),
+    ];
+    let r = Command::new(env!("CARGO_BIN_EXE_parse3d")).current_dir(&root).arg("object").args(args).output().unwrap();
+    assert!(r.status.success(), "{}", stderr(&r));
+    let full = parse3d_core::image::load_gray16(&out.join("complete_mask.png")).unwrap();
+    let on = |x: usize, y: usize| full.data()[y * w + x] >= 32768;
+    let (mut filled, mut hidden_px, mut outside) = (0, 0, 0);
+    for y in 0..h {
+        for x in 0..w {
+            assert!(mask.data()[y * w + x] == 0 || on(x, y), "a visible pixel ({x}, {y}) was dropped");
+            if hidden(x, y) {
+                hidden_px += 1;
+                filled += usize::from(on(x, y));
+            } else if !inside(x, y) && on(x, y) {
+                outside += 1;
+            }
+        }
+    }
+    // The hidden quarter is mostly restored, and little grows beyond the box.
+    assert!(filled * 2 > hidden_px, "{filled} of {hidden_px} hidden pixels restored");
+    assert!(outside * 10 < 120 * 140, "{outside} pixels outside the box");
+}
+
+#[test]
 fn ctrl_c_stops_a_folder_batch_after_the_object_in_hand() {
     if !have_runtime() {
         return;

@@ -61,6 +61,23 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The repository root.
+fn checkout() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Whether every named model is in `root/assets/models`; false (skip) with a message when one is missing, which
+/// fails under CI=true.
+fn bundled(root: &Path, names: &[&str]) -> bool {
+    let missing: Vec<&&str> = names.iter().filter(|n| !root.join("assets/models").join(n).is_file()).collect();
+    if missing.is_empty() {
+        return true;
+    }
+    assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {missing:?} are missing");
+    eprintln!("skipping: {missing:?} not in assets/models");
+    false
+}
+
 #[test]
 fn one_image_writes_the_four_files() {
     if !have_runtime() {
@@ -236,15 +253,8 @@ fn the_bundled_models_run_from_the_checkout() {
     if !have_runtime() {
         return;
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    if !root.join("assets/models/silhouette-completion.onnx").is_file()
-        || !root.join("assets/models/point-cloud.onnx").is_file()
-    {
-        assert!(
-            std::env::var("CI").map(|v| v != "true").unwrap_or(true),
-            "CI=true but the bundled object models are missing"
-        );
-        eprintln!("skipping: no bundled object models in assets/models");
+    let root = checkout();
+    if !bundled(&root, &["silhouette-completion.onnx", "point-cloud.onnx"]) {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
@@ -272,13 +282,11 @@ fn the_bundled_mask_only_completion_fills_a_box_with_a_corner_hidden() {
     if !have_runtime() {
         return;
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let model = root.join("assets/models/silhouette-completion-mask.onnx");
-    if !model.is_file() {
-        assert!(std::env::var("CI").map(|v| v != "true").unwrap_or(true), "CI=true but {} is missing", model.display());
-        eprintln!("skipping: no {}", model.display());
+    let root = checkout();
+    if !bundled(&root, &["silhouette-completion-mask.onnx"]) {
         return;
     }
+    let model = root.join("assets/models/silhouette-completion-mask.onnx");
     // A 120 x 140 box whose lower right 60 x 80 quarter is hidden, on a white image.
     let (w, h) = (320, 240);
     let inside = |x: usize, y: usize| (100..220).contains(&x) && (60..200).contains(&y);

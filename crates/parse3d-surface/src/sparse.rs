@@ -117,10 +117,13 @@ impl Csr {
 /// can take a scheduler tick).
 const PARALLEL_ROWS: usize = 1 << 16;
 
+/// Rows per task of the parallel vector passes.
+const CHUNK: usize = 4096;
+
 /// `f(i, &mut v[i])` for every row, in parallel when `par`.
 fn for_each_row<T: Send>(par: bool, v: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
     if par {
-        v.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, x)| f(i, x));
+        v.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, x)| f(i, x));
     } else {
         v.iter_mut().enumerate().for_each(|(i, x)| f(i, x));
     }
@@ -148,9 +151,6 @@ fn dots<const N: usize>(par: bool, a: &[[f64; N]], b: &[[f64; N]]) -> [f64; N] {
     }
     a.par_iter().zip(b).with_min_len(CHUNK).fold(|| [0.0; N], add).reduce(|| [0.0; N], add_sums)
 }
-
-/// Rows per task of the parallel vector passes.
-const CHUNK: usize = 2048;
 
 /// The element-wise sum of two per-column sums.
 fn add_sums<const N: usize>(mut s: [f64; N], t: [f64; N]) -> [f64; N] {

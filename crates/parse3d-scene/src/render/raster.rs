@@ -48,10 +48,10 @@ pub(super) struct Rays {
     p: Vec<f64>,
     q: Vec<f64>,
     s: Vec<f64>,
-    /// For a pinhole camera, `(X_0, dX)` with `X_i = X_0 + i·dX` and `Y_i = 1`:
-    /// each edge value is then linear in `i`, so a row's covered columns lie in
-    /// a span found by one division per edge (see [`row_span`]).
-    linear: Option<(f64, f64)>,
+    /// For a pinhole camera, each edge value is linear in `i`, so a row's
+    /// covered columns lie in a span found from the edges' slopes (see
+    /// [`row_span`]).
+    linear: Option<LinearColumns>,
 }
 
 impl Rays {
@@ -65,7 +65,7 @@ impl Rays {
                     p: vec![1.0; c.height],
                     q: (0..c.height).map(|j| (j as f64 - c.cy) / c.fy).collect(),
                     s: vec![1.0; c.height],
-                    linear: Some((-c.cx / c.fx, 1.0 / c.fx)),
+                    linear: Some(LinearColumns { x0: -c.cx / c.fx, dx: 1.0 / c.fx }),
                 }
             }
             Camera::Equirect(v) => {
@@ -82,6 +82,13 @@ impl Rays {
             }
         }
     }
+}
+
+/// A pinhole camera's column table: `X_i = X_0 + i·dX` (up to rounding), `Y_i = 1`, and `p = s = 1` on every row.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LinearColumns {
+    x0: f64,
+    dx: f64,
 }
 
 /// The normal of the supporting plane, `c0 + c1 + c2`.
@@ -251,6 +258,7 @@ pub(super) enum Cull {
     Negative,
 }
 
+#[inline(always)]
 pub(super) fn setup(v: [[f64; 3]; 3], mesh: u32, tri: u32, camera: &Camera, cull: Cull) -> Option<Setup> {
     let [a, b, c] = v;
     let e1 = cross(b, c);
@@ -274,6 +282,66 @@ pub(super) fn setup(v: [[f64; 3]; 3], mesh: u32, tri: u32, camera: &Camera, cull
         Camera::Equirect(view) => equirect_bounds(v, &e, view.width, view.height)?,
     };
     Some(Setup { c: e, d, mesh, tri, flipped, rows, cols })
+}
+
+/// The setups of `mesh`'s triangles mapped into `camera`'s frame by
+/// `camera_from_mesh`, culled by `cull`, into `out` (cleared first), with
+/// `verts` as the transformed vertices' buffer (its capacity is reused): the
+/// per-call work of [`super::DepthScratch`], compiled like [`draw_band`] for
+/// the baseline CPU and for AVX2, with bit-identical results.
+pub(super) fn setups_into(
+    mesh: &TriMesh,
+    camera_from_mesh: &Matrix4<f64>,
+    camera: &Camera,
+    cull: Cull,
+    verts: &mut Vec<[f64; 3]>,
+    out: &mut Vec<Setup>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: `setups_into_avx2` only needs the CPU to have AVX2, checked just above.
+        #[allow(unsafe_code)]
+        unsafe {
+            setups_into_avx2(mesh, camera_from_mesh, camera, cull, verts, out)
+        };
+        return;
+    }
+    setups_into_portable(mesh, camera_from_mesh, camera, cull, verts, out);
+}
+
+/// [`setups_into`] compiled for CPUs with AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn setups_into_avx2(
+    mesh: &TriMesh,
+    camera_from_mesh: &Matrix4<f64>,
+    camera: &Camera,
+    cull: Cull,
+    verts: &mut Vec<[f64; 3]>,
+    out: &mut Vec<Setup>,
+) {
+    setups_into_portable(mesh, camera_from_mesh, camera, cull, verts, out);
+}
+
+/// [`setups_into`]'s body, inlined into each CPU-specific version.
+#[inline(always)]
+fn setups_into_portable(
+    mesh: &TriMesh,
+    camera_from_mesh: &Matrix4<f64>,
+    camera: &Camera,
+    cull: Cull,
+    verts: &mut Vec<[f64; 3]>,
+    out: &mut Vec<Setup>,
+) {
+    verts.clear();
+    verts.extend(mesh.positions.iter().map(|&p| transform_point(camera_from_mesh, from_f32(p))));
+    out.clear();
+    for (ti, t) in mesh.triangles.iter().enumerate() {
+        let v = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
+        if let Some(s) = setup(v, 0, ti as u32, camera, cull) {
+            out.push(s);
+        }
+    }
 }
 
 fn setups(meshes: &[&TriMesh], camera: &Camera) -> Vec<Setup> {
@@ -300,11 +368,71 @@ fn setups(meshes: &[&TriMesh], camera: &Camera) -> Vec<Setup> {
     all
 }
 
+/// The z-buffers of one band of rows: `near` holds the nearest ray parameter, `far` (when wanted) the farthest,
+/// `win` the setup index of the nearest surface.
+pub(super) struct Band<'a> {
+    /// The band's nearest parameters, row-major.
+    pub near: &'a mut [f32],
+    /// The band's farthest parameters, or `None` when only the nearest surface is wanted.
+    pub far: Option<&'a mut [f32]>,
+    /// The band's winning setup indices.
+    pub win: &'a mut [u32],
+}
+
 /// Draws the triangles listed for the band starting at row `j0` into its
-/// z-buffers (`near` is the nearest parameter, `far` the farthest, `win` the
-/// setup index of the nearest surface).
-#[allow(clippy::too_many_arguments)]
+/// z-buffers ([`Band`]).
+///
+/// Compiled twice: for the baseline CPU, and with AVX2, which runs wherever the CPU has it. The two give
+/// bit-identical buffers (the same IEEE operations, never fused); AVX2 brings SSE4.1's rounding instructions, so
+/// the spans' floors and ceilings are single instructions instead of library calls.
 pub(super) fn draw_band(
+    setups: &[Setup],
+    list: &[u32],
+    rays: &Rays,
+    j0: usize,
+    w: usize,
+    range: (f64, f64),
+    band: Band<'_>,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: `draw_band_avx2` only needs the CPU to have AVX2, checked just above.
+        #[allow(unsafe_code)]
+        unsafe {
+            draw_band_avx2(setups, list, rays, j0, w, range, band)
+        };
+        return;
+    }
+    draw_band_portable(setups, list, rays, j0, w, range, band);
+}
+
+/// [`draw_band`] compiled for CPUs with AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn draw_band_avx2(setups: &[Setup], list: &[u32], rays: &Rays, j0: usize, w: usize, range: (f64, f64), band: Band<'_>) {
+    draw_band_portable(setups, list, rays, j0, w, range, band);
+}
+
+/// [`draw_band`]'s body, inlined into each CPU-specific version.
+#[inline(always)]
+fn draw_band_portable(
+    setups: &[Setup],
+    list: &[u32],
+    rays: &Rays,
+    j0: usize,
+    w: usize,
+    range: (f64, f64),
+    band: Band<'_>,
+) {
+    match band.far {
+        Some(far) => draw_triangles::<true>(setups, list, rays, j0, w, range, band.near, far, band.win),
+        None => draw_triangles::<false>(setups, list, rays, j0, w, range, band.near, &mut [], band.win),
+    }
+}
+
+/// The rasteriser's loops; `FAR` says whether `far` is kept.
+#[inline(always)]
+fn draw_triangles<const FAR: bool>(
     setups: &[Setup],
     list: &[u32],
     rays: &Rays,
@@ -322,6 +450,7 @@ pub(super) fn draw_band(
         let n = plane_normal(&s.c);
         let r0 = (s.rows.0 as usize).max(j0);
         let r1 = (s.rows.1 as usize).min(j0 + rows - 1);
+        let slopes = rays.linear.map(|columns| EdgeSlopes::new(&s.c, columns));
         for j in r0..=r1 {
             let (p, q, z) = (rays.p[j], rays.q[j], rays.s[j]);
             let k0 = [s.c[0][0] * p, s.c[0][1] * q, s.c[0][2] * z];
@@ -329,8 +458,8 @@ pub(super) fn draw_band(
             let k2 = [s.c[2][0] * p, s.c[2][1] * q, s.c[2][2] * z];
             let kn = [n[0] * p, n[1] * q, n[2] * z];
             let row = (j - j0) * w;
-            for &(c0, c1) in &s.cols {
-                let Some((c0, c1)) = row_span(rays.linear, [k0, k1, k2], (c0, c1)) else { continue };
+            for &cols in &s.cols {
+                let Some((c0, c1)) = row_span(slopes.as_ref(), [k0, k1, k2], cols) else { continue };
                 for i in c0..=c1 {
                     let (x, y) = (rays.xs[i], rays.ys[i]);
                     if k0[0] * x + k0[1] * y + k0[2] < 0.0
@@ -349,7 +478,7 @@ pub(super) fn draw_band(
                         near[k] = tf;
                         win[k] = si;
                     }
-                    if tf > far[k] {
+                    if FAR && tf > far[k] {
                         far[k] = tf;
                     }
                 }
@@ -358,22 +487,39 @@ pub(super) fn draw_band(
     }
 }
 
+/// For a pinhole camera, each edge value along a row is `a·i + b` in the
+/// column `i`, with the slope `a` the same on every row ([`LinearColumns`]
+/// has `p = 1`); its reciprocal is taken once per triangle.
+struct EdgeSlopes {
+    columns: LinearColumns,
+    a: [f64; 3],
+    inv_a: [f64; 3],
+}
+
+impl EdgeSlopes {
+    #[inline(always)]
+    fn new(c: &[[f64; 3]; 3], columns: LinearColumns) -> Self {
+        let a = [c[0][0] * columns.dx, c[1][0] * columns.dx, c[2][0] * columns.dx];
+        Self { columns, a, inv_a: [1.0 / a[0], 1.0 / a[1], 1.0 / a[2]] }
+    }
+}
+
 /// The columns of `cols` (inclusive) a row may cover: all of them for a
-/// general camera; for a pinhole one (`linear`), those where each edge value
-/// `k[0]·X_i + k[1] + k[2]`, linear in `i`, can be `>= 0`, widened by a pixel
-/// on each side so that rounding never drops a pixel the exact per-pixel test
-/// would keep. `None` when no column can be covered.
-#[inline]
-fn row_span(linear: Option<(f64, f64)>, k: [[f64; 3]; 3], cols: (u16, u16)) -> Option<(usize, usize)> {
+/// general camera; for a pinhole one (`slopes`), those where each edge value
+/// `a·i + b` (`b = k[0]·X_0 + k[1] + k[2]`) can be `>= 0`, widened by a pixel
+/// on each side so that rounding (of the bound, and of its product with the
+/// slope's reciprocal) never drops a pixel the exact per-pixel test would
+/// keep. `None` when no column can be covered.
+#[inline(always)]
+fn row_span(slopes: Option<&EdgeSlopes>, k: [[f64; 3]; 3], cols: (u16, u16)) -> Option<(usize, usize)> {
     let (mut lo, mut hi) = (f64::from(cols.0), f64::from(cols.1));
-    if let Some((x0, dx)) = linear {
-        for e in k {
-            // e(i) = a·i + b
-            let (a, b) = (e[0] * dx, e[0] * x0 + e[1] + e[2]);
+    if let Some(sl) = slopes {
+        for (e, k) in k.iter().enumerate() {
+            let (a, b) = (sl.a[e], k[0] * sl.columns.x0 + k[1] + k[2]);
             if a > 0.0 {
-                lo = lo.max((-b / a).floor() - 1.0);
+                lo = lo.max((-b * sl.inv_a[e]).floor() - 1.0);
             } else if a < 0.0 {
-                hi = hi.min((-b / a).ceil() + 1.0);
+                hi = hi.min((-b * sl.inv_a[e]).ceil() + 1.0);
             } else if b < 0.0 {
                 return None;
             }
@@ -381,6 +527,9 @@ fn row_span(linear: Option<(f64, f64)>, k: [[f64; 3]; 3], cols: (u16, u16)) -> O
     }
     (lo <= hi).then_some((lo as usize, hi as usize))
 }
+
+#[cfg(test)]
+mod tests;
 
 pub(super) fn render(meshes: &[&TriMesh], camera: &Camera, options: RenderOptions) -> DepthMaps {
     let (w, h) = camera.size();
@@ -414,7 +563,8 @@ pub(super) fn render(meshes: &[&TriMesh], camera: &Camera, options: RenderOption
         .zip(win.par_chunks_mut(BAND * w))
         .enumerate()
         .for_each(|(b, ((zn, zf), wi))| {
-            draw_band(&setups, &lists[start[b]..start[b + 1]], &rays, b * BAND, w, range, zn, zf, wi);
+            let band = Band { near: zn, far: Some(zf), win: wi };
+            draw_band(&setups, &lists[start[b]..start[b + 1]], &rays, b * BAND, w, range, band);
         });
     let hit = |k: usize| win[k] != NO_HIT;
     let depth: Vec<f32> = (0..w * h).into_par_iter().map(|k| if hit(k) { near[k] } else { 0.0 }).collect();

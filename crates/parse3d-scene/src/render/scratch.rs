@@ -5,11 +5,10 @@
 //! the whole image as one band.
 
 use nalgebra::Matrix4;
-use parse3d_core::geometry::transform::{check_affine, transform_point};
-use parse3d_core::geometry::vec3::from_f32;
+use parse3d_core::geometry::transform::check_affine;
 use parse3d_core::{Pinhole, TriMesh};
 
-use super::raster::{Cull, Rays, Setup, draw_band, setup};
+use super::raster::{Band, Cull, Rays, Setup, draw_band, setups_into};
 use super::{Camera, NO_HIT, PinholeView};
 use crate::SceneError;
 
@@ -89,7 +88,7 @@ impl DepthScratch {
             Faces::Front if camera_from_mesh.fixed_view::<3, 3>(0, 0).determinant() < 0.0 => Cull::Negative,
             Faces::Front => Cull::Positive,
         };
-        self.draw(mesh, view, camera_from_mesh, cull)?;
+        self.draw(mesh, view, camera_from_mesh, cull, false)?;
         self.depth.clear();
         self.depth.extend(self.near.iter().zip(&self.win).map(|(&z, &s)| if s == NO_HIT { 0.0 } else { z }));
         Ok(&self.depth)
@@ -108,7 +107,7 @@ impl DepthScratch {
         view: &PinholeView,
         camera_from_mesh: &Matrix4<f64>,
     ) -> Result<(&[f32], &[f32]), SceneError> {
-        self.draw(mesh, view, camera_from_mesh, Cull::None)?;
+        self.draw(mesh, view, camera_from_mesh, Cull::None, true)?;
         self.depth.clear();
         self.depth.extend(self.near.iter().zip(&self.win).map(|(&z, &s)| if s == NO_HIT { 0.0 } else { z }));
         for (f, &s) in self.far.iter_mut().zip(&self.win) {
@@ -119,13 +118,15 @@ impl DepthScratch {
         Ok((&self.depth, &self.far))
     }
 
-    /// Rasterises `mesh` into the near, far and winner buffers.
+    /// Rasterises `mesh` into the near and winner buffers, and the far one
+    /// with `want_far`.
     fn draw(
         &mut self,
         mesh: &TriMesh,
         view: &PinholeView,
         camera_from_mesh: &Matrix4<f64>,
         cull: Cull,
+        want_far: bool,
     ) -> Result<(), SceneError> {
         let view = PinholeView { world_from_camera: Matrix4::identity(), ..*view };
         view.validate()?;
@@ -137,23 +138,19 @@ impl DepthScratch {
             self.rays = Some(Rays::new(&camera));
             self.camera = Some(view.camera);
         }
-        self.verts.clear();
-        self.verts.extend(mesh.positions.iter().map(|&p| transform_point(camera_from_mesh, from_f32(p))));
-        self.setups.clear();
-        for (ti, t) in mesh.triangles.iter().enumerate() {
-            let v = [self.verts[t[0] as usize], self.verts[t[1] as usize], self.verts[t[2] as usize]];
-            if let Some(s) = setup(v, 0, ti as u32, &camera, cull) {
-                self.setups.push(s);
-            }
-        }
+        setups_into(mesh, camera_from_mesh, &camera, cull, &mut self.verts, &mut self.setups);
         self.list.clear();
         self.list.extend(0..self.setups.len() as u32);
         reset(&mut self.near, w * h, f32::INFINITY);
-        reset(&mut self.far, w * h, f32::NEG_INFINITY);
+        if want_far {
+            reset(&mut self.far, w * h, f32::NEG_INFINITY);
+        }
         reset(&mut self.win, w * h, NO_HIT);
         if let Some(rays) = &self.rays {
             let range = (view.near_m, view.far_m);
-            draw_band(&self.setups, &self.list, rays, 0, w, range, &mut self.near, &mut self.far, &mut self.win);
+            let far = want_far.then_some(&mut self.far[..]);
+            let band = Band { near: &mut self.near, far, win: &mut self.win };
+            draw_band(&self.setups, &self.list, rays, 0, w, range, band);
         }
         Ok(())
     }

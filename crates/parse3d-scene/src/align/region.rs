@@ -64,9 +64,9 @@ impl Sampling {
         let w = view.camera.width;
         let (cw, ch) = (x1 - x0 + 1, y1 - y0 + 1);
         let step = cw.max(ch).div_ceil(max_side).max(1);
-        let off = step / 2;
         let (sw, sh) = ((cw / step).max(1), (ch / step).max(1));
-        let origin = [x0 + off, y0 + off];
+        // Each sample sits mid-step, inside the box even along a side shorter than a step (a thin strip).
+        let origin = [x0 + (step / 2).min(cw - 1), y0 + (step / 2).min(ch - 1)];
         let crop_view = view.sampled(origin, step, (sw, sh))?;
         let crop = crop_view.camera;
         let mut observed = Vec::with_capacity(sw * sh);

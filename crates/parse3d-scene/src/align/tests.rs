@@ -318,6 +318,28 @@ fn bad_input_is_a_typed_error() {
     assert!(err.to_string().contains("world_from_model"), "{err}");
 }
 
+/// A region along an image border, one or two pixels thin and wider than the crop's samples (scene seed 9703
+/// proposed one): every sample stays inside the frame and the region aligns.
+#[test]
+fn thin_regions_along_the_borders_stay_inside_the_frame() {
+    let lib = Library::procedural(1, 0).unwrap();
+    let index = LibraryIndex::new(&lib).unwrap();
+    let view = camera(20.0);
+    let (w, h) = (view.camera.width, view.camera.height);
+    let depth = img(w, h, vec![2.0; w * h]);
+    let strips: [(usize, usize, usize, usize); 4] =
+        [(0, h - 2, w - 1, h - 1), (0, 0, w - 1, 0), (w - 1, 0, w - 1, h - 1), (0, 0, 1, h - 1)];
+    for (x0, y0, x1, y1) in strips {
+        let data = (0..w * h).map(|k| (x0..=x1).contains(&(k % w)) && (y0..=y1).contains(&(k / w))).collect();
+        let mask = Image::from_vec(w, h, 1, data).unwrap();
+        let region = Region::new(&depth, &view, &mask, &CropParams::default()).unwrap();
+        let (cw, ch) = (region.view.camera.width, region.view.camera.height);
+        let last = [region.origin[0] + region.step * (cw - 1), region.origin[1] + region.step * (ch - 1)];
+        assert!(last[0] < w && last[1] < h, "{last:?}");
+        assert!(align_region(&region, &index, &[0], &AlignParams::default()).is_ok());
+    }
+}
+
 #[test]
 fn region_mask_picks_one_instance() {
     let ids = Image::from_vec(3, 1, 1, vec![0u16, 2, 7]).unwrap();

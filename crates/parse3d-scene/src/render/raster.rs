@@ -98,6 +98,7 @@ fn plane_normal(c: &[[f64; 3]; 3]) -> [f64; 3] {
 }
 
 /// Inclusive pixel range `[ceil(lo − margin), floor(hi + margin)]` clamped to `0..n`.
+#[inline(always)]
 fn pixel_range(lo: f64, hi: f64, n: usize) -> Option<(u16, u16)> {
     let a = (lo - MARGIN).ceil().max(0.0);
     let b = (hi + MARGIN).floor().min(n as f64 - 1.0);
@@ -108,6 +109,7 @@ fn pixel_range(lo: f64, hi: f64, n: usize) -> Option<(u16, u16)> {
 }
 
 /// Pixel rows and columns a pinhole camera may see the triangle in.
+#[inline(always)]
 fn pinhole_bounds(v: [[f64; 3]; 3], cam: &super::PinholeView) -> Option<PixelBounds> {
     let (near, far) = (cam.near_m, cam.far_m);
     if v.iter().all(|p| p[2] < near) || v.iter().all(|p| p[2] > far) {

@@ -284,7 +284,7 @@ fn whole_frame_time_with_automatic_regions() {
         let (depth, _) = render_scene(&parsed, &index).unwrap();
         println!(
             "seed {seed}: {total:.2} s (frame {:.2}, proposals {:.2}, align {:.2}, compose {:.2}); {} regions, {} \
-             candidates, {} chosen, {:.3} of the valid depth explained within 10 %",
+             candidates, {} chosen, {:.3} of the valid depth explained within 10 %; search {:?}",
             t.frame_layout_s,
             t.proposals_s,
             t.align_s,
@@ -292,7 +292,8 @@ fn whole_frame_time_with_automatic_regions() {
             parsed.regions.len(),
             parsed.candidates.len(),
             parsed.composition.objects.len(),
-            explained(&scene.depth_m, &depth)
+            explained(&scene.depth_m, &depth),
+            parsed.composition.stats
         );
         assert!(total.is_finite() && !parsed.regions.is_empty());
     }

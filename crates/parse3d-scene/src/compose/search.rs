@@ -10,6 +10,7 @@
 use rayon::prelude::*;
 
 use super::energy::State;
+use super::grid::ItemEntries;
 use super::{ComposeParams, SearchStats};
 
 /// Moves must lower the weighted sum by more than this to be taken.
@@ -74,8 +75,13 @@ fn descend(state: &mut State<'_>, weights: &[f64; 4], adds_only: bool, evaluatio
         }
         state.apply(&[best as u32]);
         moves += 1;
+        // A price reads only its candidate's pixels, and the move changed only its own: the prices of the
+        // candidates sharing no pixel with it stand as they were.
+        let moved = &state.grid.items[best];
         for i in neighbours(state, best) {
-            dirty[i] = true;
+            if !dirty[i] && shares_a_pixel(&state.grid.items[i], moved) {
+                dirty[i] = true;
+            }
         }
         dirty[best] = true;
     }
@@ -83,6 +89,19 @@ fn descend(state: &mut State<'_>, weights: &[f64; 4], adds_only: bool, evaluatio
 }
 
 /// The object candidates that may share a grid pixel with candidate `item`.
+/// Whether two items' entry lists (by ascending pixel) have a pixel in common.
+fn shares_a_pixel(a: &ItemEntries, b: &ItemEntries) -> bool {
+    let (mut i, mut j) = (0, 0);
+    while i < a.len() && j < b.len() {
+        match a[i].0.cmp(&b[j].0) {
+            std::cmp::Ordering::Less => i += 1,
+            std::cmp::Ordering::Greater => j += 1,
+            std::cmp::Ordering::Equal => return true,
+        }
+    }
+    false
+}
+
 fn neighbours<'s>(state: &'s State<'_>, item: usize) -> impl Iterator<Item = usize> + 's {
     state.grid.neighbours[item].iter().map(|&b| b as usize)
 }

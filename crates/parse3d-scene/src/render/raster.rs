@@ -286,61 +286,52 @@ pub(super) fn setup(v: [[f64; 3]; 3], mesh: u32, tri: u32, camera: &Camera, cull
     Some(Setup { c: e, d, mesh, tri, flipped, rows, cols })
 }
 
-/// The setups of `mesh`'s triangles mapped into `camera`'s frame by
-/// `camera_from_mesh`, culled by `cull`, into `out` (cleared first), with
+/// One mesh as a camera sees it: `mesh` mapped into `camera`'s frame by
+/// `camera_from_mesh`, its triangles culled by `cull`.
+pub(super) struct Posed<'a> {
+    /// The mesh.
+    pub mesh: &'a TriMesh,
+    /// Its map into the camera frame.
+    pub camera_from_mesh: &'a Matrix4<f64>,
+    /// The camera.
+    pub camera: &'a Camera,
+    /// The triangles skipped.
+    pub cull: Cull,
+}
+
+/// The setups of the triangles of `posed` into `out` (cleared first), with
 /// `verts` as the transformed vertices' buffer (its capacity is reused): the
 /// per-call work of [`super::DepthScratch`], compiled like [`draw_band`] for
 /// the baseline CPU and for AVX2, with bit-identical results.
-pub(super) fn setups_into(
-    mesh: &TriMesh,
-    camera_from_mesh: &Matrix4<f64>,
-    camera: &Camera,
-    cull: Cull,
-    verts: &mut Vec<[f64; 3]>,
-    out: &mut Vec<Setup>,
-) {
+pub(super) fn setups_into(posed: &Posed<'_>, verts: &mut Vec<[f64; 3]>, out: &mut Vec<Setup>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: `setups_into_avx2` only needs the CPU to have AVX2, checked just above.
         #[allow(unsafe_code)]
         unsafe {
-            setups_into_avx2(mesh, camera_from_mesh, camera, cull, verts, out)
+            setups_into_avx2(posed, verts, out)
         };
         return;
     }
-    setups_into_portable(mesh, camera_from_mesh, camera, cull, verts, out);
+    setups_into_portable(posed, verts, out);
 }
 
 /// [`setups_into`] compiled for CPUs with AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn setups_into_avx2(
-    mesh: &TriMesh,
-    camera_from_mesh: &Matrix4<f64>,
-    camera: &Camera,
-    cull: Cull,
-    verts: &mut Vec<[f64; 3]>,
-    out: &mut Vec<Setup>,
-) {
-    setups_into_portable(mesh, camera_from_mesh, camera, cull, verts, out);
+fn setups_into_avx2(posed: &Posed<'_>, verts: &mut Vec<[f64; 3]>, out: &mut Vec<Setup>) {
+    setups_into_portable(posed, verts, out);
 }
 
 /// [`setups_into`]'s body, inlined into each CPU-specific version.
 #[inline(always)]
-fn setups_into_portable(
-    mesh: &TriMesh,
-    camera_from_mesh: &Matrix4<f64>,
-    camera: &Camera,
-    cull: Cull,
-    verts: &mut Vec<[f64; 3]>,
-    out: &mut Vec<Setup>,
-) {
+fn setups_into_portable(posed: &Posed<'_>, verts: &mut Vec<[f64; 3]>, out: &mut Vec<Setup>) {
     verts.clear();
-    verts.extend(mesh.positions.iter().map(|&p| transform_point(camera_from_mesh, from_f32(p))));
+    verts.extend(posed.mesh.positions.iter().map(|&p| transform_point(posed.camera_from_mesh, from_f32(p))));
     out.clear();
-    for (ti, t) in mesh.triangles.iter().enumerate() {
+    for (ti, t) in posed.mesh.triangles.iter().enumerate() {
         let v = [verts[t[0] as usize], verts[t[1] as usize], verts[t[2] as usize]];
-        if let Some(s) = setup(v, 0, ti as u32, camera, cull) {
+        if let Some(s) = setup(v, 0, ti as u32, posed.camera, posed.cull) {
             out.push(s);
         }
     }
@@ -381,70 +372,62 @@ pub(super) struct Band<'a> {
     pub win: &'a mut [u32],
 }
 
-/// Draws the triangles listed for the band starting at row `j0` into its
-/// z-buffers ([`Band`]).
+/// What one band draws: the triangles `list` (indices into `setups`) for the
+/// band of rows starting at `j0`, `w` pixels wide, with `rays`, keeping ray
+/// parameters within `range`.
+pub(super) struct BandJob<'a> {
+    /// Every triangle's setup.
+    pub setups: &'a [Setup],
+    /// The setups that reach this band.
+    pub list: &'a [u32],
+    /// The camera's ray tables.
+    pub rays: &'a Rays,
+    /// The band's first row.
+    pub j0: usize,
+    /// The image width.
+    pub w: usize,
+    /// The ray parameters kept, inclusive.
+    pub range: (f64, f64),
+}
+
+/// Draws the triangles of `job` into its band's z-buffers ([`Band`]).
 ///
 /// Compiled twice: for the baseline CPU, and with AVX2, which runs wherever the CPU has it. The two give
 /// bit-identical buffers (the same IEEE operations, never fused); AVX2 brings SSE4.1's rounding instructions, so
 /// the spans' floors and ceilings are single instructions instead of library calls.
-pub(super) fn draw_band(
-    setups: &[Setup],
-    list: &[u32],
-    rays: &Rays,
-    j0: usize,
-    w: usize,
-    range: (f64, f64),
-    band: Band<'_>,
-) {
+pub(super) fn draw_band(job: &BandJob<'_>, band: Band<'_>) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: `draw_band_avx2` only needs the CPU to have AVX2, checked just above.
         #[allow(unsafe_code)]
         unsafe {
-            draw_band_avx2(setups, list, rays, j0, w, range, band)
+            draw_band_avx2(job, band)
         };
         return;
     }
-    draw_band_portable(setups, list, rays, j0, w, range, band);
+    draw_band_portable(job, band);
 }
 
 /// [`draw_band`] compiled for CPUs with AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn draw_band_avx2(setups: &[Setup], list: &[u32], rays: &Rays, j0: usize, w: usize, range: (f64, f64), band: Band<'_>) {
-    draw_band_portable(setups, list, rays, j0, w, range, band);
+fn draw_band_avx2(job: &BandJob<'_>, band: Band<'_>) {
+    draw_band_portable(job, band);
 }
 
 /// [`draw_band`]'s body, inlined into each CPU-specific version.
 #[inline(always)]
-fn draw_band_portable(
-    setups: &[Setup],
-    list: &[u32],
-    rays: &Rays,
-    j0: usize,
-    w: usize,
-    range: (f64, f64),
-    band: Band<'_>,
-) {
+fn draw_band_portable(job: &BandJob<'_>, band: Band<'_>) {
     match band.far {
-        Some(far) => draw_triangles::<true>(setups, list, rays, j0, w, range, band.near, far, band.win),
-        None => draw_triangles::<false>(setups, list, rays, j0, w, range, band.near, &mut [], band.win),
+        Some(far) => draw_triangles::<true>(job, band.near, far, band.win),
+        None => draw_triangles::<false>(job, band.near, &mut [], band.win),
     }
 }
 
 /// The rasteriser's loops; `FAR` says whether `far` is kept.
 #[inline(always)]
-fn draw_triangles<const FAR: bool>(
-    setups: &[Setup],
-    list: &[u32],
-    rays: &Rays,
-    j0: usize,
-    w: usize,
-    range: (f64, f64),
-    near: &mut [f32],
-    far: &mut [f32],
-    win: &mut [u32],
-) {
+fn draw_triangles<const FAR: bool>(job: &BandJob<'_>, near: &mut [f32], far: &mut [f32], win: &mut [u32]) {
+    let BandJob { setups, list, rays, j0, w, range } = *job;
     let rows = near.len() / w;
     let (t_min, t_max) = range;
     for &si in list {
@@ -565,8 +548,9 @@ pub(super) fn render(meshes: &[&TriMesh], camera: &Camera, options: RenderOption
         .zip(win.par_chunks_mut(BAND * w))
         .enumerate()
         .for_each(|(b, ((zn, zf), wi))| {
-            let band = Band { near: zn, far: Some(zf), win: wi };
-            draw_band(&setups, &lists[start[b]..start[b + 1]], &rays, b * BAND, w, range, band);
+            let job =
+                BandJob { setups: &setups, list: &lists[start[b]..start[b + 1]], rays: &rays, j0: b * BAND, w, range };
+            draw_band(&job, Band { near: zn, far: Some(zf), win: wi });
         });
     let hit = |k: usize| win[k] != NO_HIT;
     let depth: Vec<f32> = (0..w * h).into_par_iter().map(|k| if hit(k) { near[k] } else { 0.0 }).collect();

@@ -8,7 +8,7 @@ use nalgebra::Matrix4;
 use parse3d_core::geometry::transform::check_affine;
 use parse3d_core::{Pinhole, TriMesh};
 
-use super::raster::{Band, Cull, Rays, Setup, draw_band, setups_into};
+use super::raster::{Band, BandJob, Cull, Posed, Rays, Setup, draw_band, setups_into};
 use super::{Camera, NO_HIT, PinholeView};
 use crate::SceneError;
 
@@ -138,7 +138,7 @@ impl DepthScratch {
             self.rays = Some(Rays::new(&camera));
             self.camera = Some(view.camera);
         }
-        setups_into(mesh, camera_from_mesh, &camera, cull, &mut self.verts, &mut self.setups);
+        setups_into(&Posed { mesh, camera_from_mesh, camera: &camera, cull }, &mut self.verts, &mut self.setups);
         self.list.clear();
         self.list.extend(0..self.setups.len() as u32);
         reset(&mut self.near, w * h, f32::INFINITY);
@@ -147,10 +147,10 @@ impl DepthScratch {
         }
         reset(&mut self.win, w * h, NO_HIT);
         if let Some(rays) = &self.rays {
-            let range = (view.near_m, view.far_m);
+            let job =
+                BandJob { setups: &self.setups, list: &self.list, rays, j0: 0, w, range: (view.near_m, view.far_m) };
             let far = want_far.then_some(&mut self.far[..]);
-            let band = Band { near: &mut self.near, far, win: &mut self.win };
-            draw_band(&self.setups, &self.list, rays, 0, w, range, band);
+            draw_band(&job, Band { near: &mut self.near, far, win: &mut self.win });
         }
         Ok(())
     }

@@ -56,12 +56,13 @@ fn check_against_reference(tris: &[[[f32; 3]; 3]]) {
         let list: Vec<u32> = (0..setups.len() as u32).collect();
         let (mut near, mut far, mut win) =
             (vec![f32::INFINITY; w * h], vec![f32::NEG_INFINITY; w * h], vec![NO_HIT; w * h]);
-        draw_band(&setups, &list, &rays, 0, w, range, Band { near: &mut near, far: Some(&mut far), win: &mut win });
+        let job = BandJob { setups: &setups, list: &list, rays: &rays, j0: 0, w, range };
+        draw_band(&job, Band { near: &mut near, far: Some(&mut far), win: &mut win });
         let same = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
         assert!(same(&near, &expected.0) && same(&far, &expected.1) && win == expected.2);
         // The portable version (the one without AVX2) and the one without the far buffer agree too.
         let (mut near2, mut win2) = (vec![f32::INFINITY; w * h], vec![NO_HIT; w * h]);
-        draw_band_portable(&setups, &list, &rays, 0, w, range, Band { near: &mut near2, far: None, win: &mut win2 });
+        draw_band_portable(&job, Band { near: &mut near2, far: None, win: &mut win2 });
         assert!(same(&near2, &expected.0) && win2 == expected.2);
     }
 }

@@ -192,7 +192,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let failed = outcomes.iter().filter(|o| o.result.is_err()).count();
     let (n, out) = (outcomes.len(), args.output.display());
-    if STOP.load(Ordering::Relaxed) {
+    // A Ctrl-C that came after the last image was in hand stopped nothing: the batch is complete.
+    if STOP.load(Ordering::Relaxed) && n < inputs.len() {
         return Err(Interrupted(format!(
             "interrupted: {} of {total} images done ({skipped} were already there, {failed} failed), written to \
              {out}; rerun with --skip-existing to finish",

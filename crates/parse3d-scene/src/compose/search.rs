@@ -88,7 +88,6 @@ fn descend(state: &mut State<'_>, weights: &[f64; 4], adds_only: bool, evaluatio
     moves
 }
 
-/// The object candidates that may share a grid pixel with candidate `item`.
 /// Whether two items' entry lists (by ascending pixel) have a pixel in common.
 fn shares_a_pixel(a: &ItemEntries, b: &ItemEntries) -> bool {
     let (mut i, mut j) = (0, 0);
@@ -102,6 +101,7 @@ fn shares_a_pixel(a: &ItemEntries, b: &ItemEntries) -> bool {
     false
 }
 
+/// The object candidates that may share a grid pixel with candidate `item`.
 fn neighbours<'s>(state: &'s State<'_>, item: usize) -> impl Iterator<Item = usize> + 's {
     state.grid.neighbours[item].iter().map(|&b| b as usize)
 }

@@ -513,9 +513,6 @@ fn row_span(slopes: Option<&EdgeSlopes>, k: [[f64; 3]; 3], cols: (u16, u16)) -> 
     (lo <= hi).then_some((lo as usize, hi as usize))
 }
 
-#[cfg(test)]
-mod tests;
-
 pub(super) fn render(meshes: &[&TriMesh], camera: &Camera, options: RenderOptions) -> DepthMaps {
     let (w, h) = camera.size();
     let setups = setups(meshes, camera);
@@ -586,3 +583,6 @@ pub(super) fn render(meshes: &[&TriMesh], camera: &Camera, options: RenderOption
 fn image<T: Copy + Default>(w: usize, h: usize, c: usize, data: Vec<T>) -> Image<T> {
     Image::from_vec(w, h, c, data).unwrap_or_else(|_| Image::new(w, h, c))
 }
+
+#[cfg(test)]
+mod tests;

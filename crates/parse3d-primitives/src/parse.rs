@@ -10,7 +10,11 @@
 //!    each optimised in parallel (rayon) by the alternation of `(S, T)` and
 //!    `θ` ([`optimise::alternate`]) at σ = 2, then at σ = 0.5 (voxels), the
 //!    second stage starting from the draw itself when the first lost energy
-//!    at σ = 0.5 (thin parts vanish under the σ = 2 kernel);
+//!    at σ = 0.5 (thin parts vanish under the σ = 2 kernel). Beside each
+//!    random box, the box grown from the same voxel over the unexplained
+//!    ones ([`grow`]) is optimised at σ = 0.5 only: it already spans its
+//!    part, which a random start on a thin board seldom reaches. Every box
+//!    is then trimmed to the voxels ([`trim::trim`]);
 //! 3. the best by energy is kept if it explains at least
 //!    [`ParseParams::min_new_fraction`] of `Q` not yet explained; its mirror
 //!    image across the global symmetry plane ([`symmetry`]) is added too when it
@@ -21,11 +25,14 @@
 //!
 //! Parsing stops at [`ParseParams::coverage`] of `Q` explained, at
 //! [`ParseParams::max_primitives`], or when no box explains enough new points.
+//! Last, each box's faces are taken in to the input points it explains
+//! ([`trim::tighten`]), which are finer than the grid.
 //! A voxel centre (or input point) is explained by a box that contains it
 //! with a tolerance of half a voxel. Every random draw comes from a PCG
 //! stream seeded by the seed and the step, and the initialisations are
 //! reduced in their order, so a seed gives the same parse on any thread count.
 
+pub mod grow;
 pub mod symmetry;
 pub mod trim;
 
@@ -245,21 +252,29 @@ fn fit_next(
     };
     let (coarse, fine) = (field(params.sigmas[0])?, field(params.sigmas[1])?);
     let pos_f64 = grid_points(&pos);
+    let counts = grow::VolumeCounts::new(labels.dims(), labels.as_slice());
     let mut rng = step_rng(params.seed, step);
-    let inits: Vec<BoxParams> = (0..params.initialisations)
-        .map(|_| {
-            let c = pos[rng.random_range(0..pos.len())];
-            let h: [f64; 3] = std::array::from_fn(|_| rng.random_range(1.0..3.0));
-            BoxParams::from_half_sizes(h, [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])], [0.0; 3])
-        })
-        .collect();
+    let mut inits: Vec<(BoxParams, bool)> = Vec::with_capacity(2 * params.initialisations);
+    for _ in 0..params.initialisations {
+        let c = pos[rng.random_range(0..pos.len())];
+        let h: [f64; 3] = std::array::from_fn(|_| rng.random_range(1.0..3.0));
+        let centre = [f64::from(c[0]), f64::from(c[1]), f64::from(c[2])];
+        inits.push((BoxParams::from_half_sizes(h, centre, [0.0; 3]), false));
+        inits.push((grow::grown_box(&counts, c.map(|v| v as usize)), true));
+    }
     let fits: Vec<Fit> = inits
         .par_iter()
-        .map(|&init| {
-            let p = optimise::alternate(&coarse, init, 1, params.coarse_budget());
-            // Thin parts have no positive energy at σ = 2 (the kernel sees more
-            // empty space than part): the fine stage then starts from the draw.
-            let p = if fine.energy(&p) >= fine.energy(&init) { p } else { init };
+        .map(|&(init, grown)| {
+            // A grown box already spans its part: the coarse stage would only
+            // widen it by about σ.
+            let p = if grown {
+                init
+            } else {
+                let p = optimise::alternate(&coarse, init, 1, params.coarse_budget());
+                // Thin parts have no positive energy at σ = 2 (the kernel sees more
+                // empty space than part): the fine stage then starts from the draw.
+                if fine.energy(&p) >= fine.energy(&init) { p } else { init }
+            };
             let p = optimise::alternate(&fine, p, 1, params.fine_budget());
             let p = trim::trim(&p, &pos_f64);
             Fit { p, energy: fine.energy(&p), mirror_of: None }
@@ -370,7 +385,8 @@ fn finish(
 ) -> Result<ParseResult, PrimitivesError> {
     let input: Vec<[f64; 3]> =
         points.iter().map(|p| grid.to_grid([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])])).collect();
-    let assignment = owners(fits, &input);
+    let fits: Vec<Fit> = fits.iter().map(|f| Fit { p: trim::tighten(&f.p, &input, CONTAIN_TOL), ..*f }).collect();
+    let assignment = owners(&fits, &input);
     let mut counts = vec![0usize; fits.len()];
     for a in assignment.iter().flatten() {
         counts[*a as usize] += 1;

@@ -59,7 +59,7 @@ fn real_chairs_parse() {
         assert!(iou[0] > 0.4, "{name}: IoU {iou:?}");
         assert!(*d < 0.1, "{name}: surface distance {d}");
     }
-    // BENCHMARKS.md: 0.56 with the default seed, 0.55-0.60 over seeds 0-3.
+    // BENCHMARKS.md: 0.60 with the default seed, 0.54-0.61 over seeds 0-3.
     let mean = rows.iter().map(|r| r.3[0]).sum::<f64>() / rows.len() as f64;
     assert!(mean > 0.53, "mean IoU {mean}");
 }

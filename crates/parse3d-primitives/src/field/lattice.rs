@@ -50,6 +50,16 @@ impl VoxelLabels {
         Ok(Self { dims, positive })
     }
 
+    /// Voxels along each axis.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// The labels in flat-index order (`true`: in `Q`).
+    pub fn as_slice(&self) -> &[bool] {
+        &self.positive
+    }
+
     /// Voxels in `Q`.
     pub fn positives(&self) -> usize {
         self.positive.iter().filter(|&&p| p).count()

@@ -1,4 +1,4 @@
-//! Face trimming: the one step the parser adds to the seed's Algorithm 6.2.
+//! Face trimming and tightening: steps the parser adds to the seed's Algorithm 6.2.
 //!
 //! The field energy with the seed's `α = clamp(5·|Q|/|Q⁻|, 0.1, 10)` lets a
 //! box take in up to `1/(1 + α)` of empty space (about 75 % for a chair,
@@ -21,6 +21,9 @@ const STEP: f64 = 0.5;
 
 /// Smallest half-size a trimmed box keeps (voxels).
 const MIN_HALF: f64 = 0.5;
+
+/// Smallest half-size a tightened box keeps (voxels).
+const MIN_TIGHT_HALF: f64 = 0.25;
 
 /// `p` with each face moved inward while its outer slab is mostly empty of `q` (grid units).
 pub fn trim(p: &BoxParams, q: &[[f64; 3]]) -> BoxParams {
@@ -68,6 +71,39 @@ pub fn trim(p: &BoxParams, q: &[[f64; 3]]) -> BoxParams {
     BoxParams::from_half_sizes(half, [centre[0], centre[1], centre[2]], p.angles())
 }
 
+/// `p` with each face moved inward to the outermost of the input points
+/// (grid units) it contains within `tol`, in its own frame; a box that
+/// contains none is returned as it is, and no half-size drops below a quarter
+/// voxel.
+///
+/// The parser works on a grid of about 40 voxels, so a board thinner than a
+/// voxel still fits as a box one or two voxels thick. The input points are
+/// finer (a mesh's solid voxels at 64³, or a scan's own samples); taking the
+/// faces in to them gives each box the thickness of the points it explains.
+pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64) -> BoxParams {
+    let r = p.rotation();
+    let c = Vector3::from(p.centre());
+    let h = p.half_sizes();
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for x in points {
+        let l = r.transpose() * (Vector3::new(x[0], x[1], x[2]) - c);
+        if (0..3).all(|k| l[k].abs() <= h[k] + tol) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(l[k]);
+                hi[k] = hi[k].max(l[k]);
+            }
+        }
+    }
+    if !lo[0].is_finite() {
+        return *p;
+    }
+    let (lo, hi): ([f64; 3], [f64; 3]) =
+        (std::array::from_fn(|k| lo[k].max(-h[k])), std::array::from_fn(|k| hi[k].min(h[k])));
+    let half: [f64; 3] = std::array::from_fn(|k| (0.5 * (hi[k] - lo[k])).max(MIN_TIGHT_HALF));
+    let centre = c + r * Vector3::new(0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]));
+    BoxParams::from_half_sizes(half, [centre[0], centre[1], centre[2]], p.angles())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,5 +125,25 @@ mod tests {
         assert!((c[0] - 3.0).abs() <= 0.51 && (c[1] - 2.0).abs() <= 0.51 && (c[2] - 1.0).abs() <= 0.51, "{c:?}");
         let tight = BoxParams::from_half_sizes([3.0, 2.0, 1.0], [3.0, 2.0, 1.0], [0.0; 3]);
         assert_eq!(trim(&tight, &q).half_sizes().map(|v| (v * 2.0).round()), [6.0, 4.0, 2.0]);
+    }
+
+    #[test]
+    fn a_box_tightens_to_the_points_it_contains_and_never_grows() {
+        // A board of points at z = 1.2 (one layer), 4 x 3 wide, and a far point.
+        let mut q: Vec<[f64; 3]> = (0..12).map(|n| [1.0 + (n % 4) as f64, 2.0 + (n / 4) as f64, 1.2]).collect();
+        q.push([20.0, 20.0, 20.0]);
+        let thick = BoxParams::from_half_sizes([2.0, 1.5, 1.0], [2.5, 3.0, 1.0], [0.0; 3]);
+        let t = tighten(&thick, &q, 0.5);
+        let (h, c) = (t.half_sizes(), t.centre());
+        assert!(
+            (h[0] - 1.5).abs() < 1e-9 && (h[1] - 1.0).abs() < 1e-9 && (h[2] - MIN_TIGHT_HALF).abs() < 1e-9,
+            "{h:?}"
+        );
+        assert!((c[0] - 2.5).abs() < 1e-9 && (c[1] - 3.0).abs() < 1e-9 && (c[2] - 1.2).abs() < 1e-9, "{c:?}");
+        let small = BoxParams::from_half_sizes([1.0, 0.5, 0.5], [2.5, 3.0, 1.2], [0.0; 3]);
+        let s = tighten(&small, &q, 0.5);
+        assert!((0..3).all(|k| s.half_sizes()[k] <= small.half_sizes()[k] + 1e-9), "{:?}", s.half_sizes());
+        let empty = BoxParams::from_half_sizes([1.0; 3], [10.0; 3], [0.0; 3]);
+        assert_eq!(tighten(&empty, &q, 0.5), empty);
     }
 }

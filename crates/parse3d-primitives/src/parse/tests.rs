@@ -77,3 +77,29 @@ fn a_procedural_table_is_recovered() {
     assert!(score > 0.35, "IoU {score}, {} primitives for {} parts", cuboids.len(), table.parts.len());
     assert!(r.symmetry.is_some_and(|s| s.axis == 0 || s.axis == 1));
 }
+
+#[test]
+fn the_thin_boards_of_a_procedural_shelf_are_found() {
+    // Side boards under a voxel thick: random starts alone stopped this parse
+    // at 47 % coverage with neither side found.
+    let shelf = generate(FurnitureClass::Shelf, 1000);
+    let mesh = shelf.mesh();
+    let shape = points_from_mesh(&mesh).unwrap();
+    let r = parse(&shape.points, &ParseParams { max_primitives: 24, ..ParseParams::default() }).unwrap();
+    assert!(r.coverage > 0.9, "coverage {}", r.coverage);
+    // A side is found when a thin upright box stands on it, over at least
+    // 40 % of its height (axis-aligned boxes: the shelf's axes are the grid's).
+    let (lo, hi) = shelf.bounds();
+    let width = hi[0] - lo[0];
+    for side in shelf.parts.iter().filter(|p| p.kind == parse3d_furniture::PartKind::Side) {
+        let (c, size) = (side.cuboid.centre, side.cuboid.size);
+        let found = r.primitives.iter().any(|p| {
+            let along = p.cuboid.axis(2)[2].abs() > 0.99;
+            (p.cuboid.centre[0] - c[0]).abs() < 0.05 * width
+                && p.cuboid.size[0] < 0.1 * width
+                && along
+                && p.cuboid.size[2] > 0.4 * size[2]
+        });
+        assert!(found, "no primitive on the side board at {c:?}");
+    }
+}

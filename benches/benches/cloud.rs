@@ -102,6 +102,39 @@ fn bench_icp(c: &mut Criterion) {
         g.bench_function(name, |b| b.iter(|| target.align(black_box(&src), &params).unwrap()));
     }
     g.finish();
+    bench_icp_redwood(c);
+}
+
+/// Camera-frame points of Redwood living room 1 depth frame `frame`, every second pixel (as
+/// `benches/compare_geometry.py --case icp_real` makes them for Open3D), or `None` without the real data.
+fn redwood_cloud(frame: usize) -> Option<Vec<[f32; 3]>> {
+    use parse3d_scene::rgbd::{DepthEncoding, read_depth};
+    let dir = parse3d_core::testdata::shared_data("rgbd/redwood_livingroom1/depth")?;
+    let depth = read_depth(&dir.join(format!("{frame:05}.png")), DepthEncoding::Millimetres).unwrap();
+    let mut pts = Vec::new();
+    for v in (0..depth.height()).step_by(2) {
+        for u in (0..depth.width()).step_by(2) {
+            let z = depth.pixel(u, v)[0];
+            if z > 0.0 {
+                pts.push([(u as f32 - 319.5) * z / 525.0, (v as f32 - 239.5) * z / 525.0, z]);
+            }
+        }
+    }
+    Some(pts)
+}
+
+/// ICP of two real depth frames, about 67k points each, from the identity (BENCHMARKS.md, "ICP on real
+/// frames"); the target's normals are estimated once, outside the timing.
+fn bench_icp_redwood(c: &mut Criterion) {
+    let (Some(src), Some(dst)) = (redwood_cloud(4), redwood_cloud(0)) else { return };
+    let mut g = c.benchmark_group("cloud/icp_redwood_4_to_0");
+    g.sample_size(10).measurement_time(Duration::from_secs(6));
+    let target = IcpTarget::with_estimated_normals(&dst, &NormalParams::default()).unwrap();
+    for (name, mode) in [("point_to_point", IcpMode::PointToPoint), ("point_to_plane", IcpMode::PointToPlane)] {
+        let params = IcpParams { mode, max_correspondence_distance: 0.05, max_iterations: 30, ..Default::default() };
+        g.bench_function(name, |b| b.iter(|| target.align(black_box(&src), &params).unwrap()));
+    }
+    g.finish();
 }
 
 fn bench_chamfer(c: &mut Criterion) {

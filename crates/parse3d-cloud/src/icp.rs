@@ -11,6 +11,14 @@
 //! and the inlier RMSE change by less than their relative tolerances between
 //! two iterations. The returned fitness and RMSE are those of the final pose.
 //!
+//! The nearest target points come from the kd-tree, but not at every
+//! iteration: each source point keeps the 6 nearest target points of its
+//! last query and how far every other target point was, and while it has
+//! moved too little for another point to come nearer, those 6 answer exactly
+//! (see `Pairing`). Late iterations move the points by fractions of a
+//! millimetre, so most points skip their query (on two real depth frames of
+//! 67k points, 270k queries instead of 1.4M over 20 iterations).
+//!
 //! The result is `dst_from_src`, a rigid `nalgebra::Matrix4<f64>`:
 //! `p_dst = dst_from_src · p_src` (see CONVENTIONS.md, "Transforms").
 //!
@@ -35,7 +43,7 @@ use parse3d_core::geometry::transform::{rigid, transform_point_f32};
 use rayon::prelude::*;
 
 use crate::error::{CloudError, check_cloud, check_positive};
-use crate::kdtree::KdTree;
+use crate::kdtree::{KdTree, NearestK};
 use crate::normals::{NormalParams, estimate_normals_with_tree};
 
 /// What an ICP iteration minimises.
@@ -199,6 +207,85 @@ impl Accum {
     }
 }
 
+/// Source points per parallel chunk of an iteration.
+const CHUNK: usize = 512;
+
+/// How far beyond the maximum correspondence distance a nearest-point query looks, as a multiple of it: a
+/// point with no target point within that reach can move by the difference before it may gain one.
+const QUERY_REACH: f32 = 1.5;
+
+/// Target points a source point keeps from its last query ([`Pairing`]).
+const KEPT: usize = 6;
+
+/// The relative margin by which [`Pairing`]'s tests must hold (single-precision distances).
+const MARGIN: f32 = 1e-4;
+
+/// What one source point's last nearest-point query found: where the point was (`anchor`), its [`KEPT`]
+/// nearest target points within the query's reach, and the distance `beyond` at least which every other
+/// target point was.
+///
+/// A point that has moved by `δ` from the anchor is at least `beyond − δ` from every target point not kept.
+/// So when the nearest kept point is closer than that, it is the nearest target point, and when both are
+/// beyond the maximum distance, the point has no correspondence; only otherwise does it query the tree
+/// again. The pairs are those of a fresh query at every iteration (up to ties and [`MARGIN`]). As ICP
+/// converges the points move less and less, and most skip their query.
+#[derive(Debug, Clone, Copy)]
+struct Pairing {
+    anchor: [f32; 3],
+    kept: NearestK<KEPT>,
+    beyond: f32,
+}
+
+impl Pairing {
+    /// No query yet: the next iteration queries.
+    const NONE: Self = Self {
+        anchor: [f32::NAN; 3],
+        kept: NearestK { slots: [u32::MAX; KEPT], d2: [f32::INFINITY; KEPT], len: 0, beyond_d2: 0.0 },
+        beyond: 0.0,
+    };
+
+    /// The nearest target point to `q` (tree slot and squared distance) if it is within `max_d`, or `None`
+    /// when no target point is; `Err(())` when the kept points cannot tell.
+    #[inline]
+    fn nearest(&self, tree: &KdTree, q: &[f32; 3], max_d: f32) -> Result<Option<(u32, f32)>, ()> {
+        let delta = dist2(q, &self.anchor).sqrt();
+        let free = self.beyond - delta;
+        if free.is_nan() || free <= 0.0 {
+            return Err(());
+        }
+        let mut best = (u32::MAX, f32::INFINITY);
+        for &slot in &self.kept.slots[..self.kept.len] {
+            if let Some((t, _)) = tree.at_slot(slot) {
+                let d2 = dist2(q, &t);
+                if d2 < best.1 {
+                    best = (slot, d2);
+                }
+            }
+        }
+        let d = best.1.sqrt();
+        if d * (1.0 + MARGIN) < free {
+            return Ok((d <= max_d).then_some(best));
+        }
+        if d.min(free) > max_d * (1.0 + MARGIN) {
+            return Ok(None);
+        }
+        Err(())
+    }
+
+    /// A fresh query at `q`, seeded with the points kept so far.
+    fn requery(&mut self, tree: &KdTree, q: [f32; 3], reach: f32) {
+        self.kept = tree.k_nearest_within::<KEPT>(q, reach * reach, &self.kept.slots[..self.kept.len]);
+        self.anchor = q;
+        self.beyond = self.kept.beyond_d2.sqrt();
+    }
+}
+
+#[inline]
+fn dist2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
 impl<'a> IcpTarget<'a> {
     /// A target without normals, for point-to-point and translation ICP
     /// (see [`IcpTarget::with_normals`] and
@@ -249,61 +336,82 @@ impl<'a> IcpTarget<'a> {
         self.normals.is_some()
     }
 
-    /// The sums of one iteration. `hints` holds, per source point, the tree slot of its last correspondence
-    /// (`u32::MAX` for none): a point moves little between iterations, so that slot bounds its next search.
+    /// The sums of one iteration. `pairs` holds, per source point, what its last nearest-point query found
+    /// ([`Pairing`]): a point that has moved little since keeps its nearest target point without a new query.
+    /// The points go in chunks, each summed into one [`Accum`] in place.
     fn accumulate(
         &self,
         src: &[[f32; 3]],
-        hints: &mut [u32],
+        pairs: &mut [Pairing],
         pose: &Matrix4<f64>,
-        max_d2: f32,
+        max_d: f32,
         mode: IcpMode,
     ) -> Accum {
-        let normals = self.normals.as_deref();
-        src.par_iter()
-            .zip(hints.par_iter_mut())
-            .with_min_len(512)
-            .fold(Accum::zero, |mut acc, (p, hint)| {
-                let q = transform_point_f32(pose, p);
-                let found = self.tree.nearest_within_hinted(q, max_d2, Some(*hint));
-                *hint = found.map_or(u32::MAX, |f| f.1);
-                let Some((j, _, d2)) = found else {
-                    return acc;
-                };
-                let t = &self.points[j as usize];
-                acc.count += 1;
-                acc.sq_err += d2 as f64;
-                let qs = [q[0] as f64, q[1] as f64, q[2] as f64];
-                let ts = [t[0] as f64, t[1] as f64, t[2] as f64];
-                match (mode, normals) {
-                    (IcpMode::PointToPlane, Some(nr)) => {
-                        let n = &nr[j as usize];
-                        let n = [n[0] as f64, n[1] as f64, n[2] as f64];
-                        let c = [qs[1] * n[2] - qs[2] * n[1], qs[2] * n[0] - qs[0] * n[2], qs[0] * n[1] - qs[1] * n[0]];
-                        let a = [c[0], c[1], c[2], n[0], n[1], n[2]];
-                        let b = (ts[0] - qs[0]) * n[0] + (ts[1] - qs[1]) * n[1] + (ts[2] - qs[2]) * n[2];
-                        let mut k = 0;
-                        for r in 0..6 {
-                            for s in r..6 {
-                                acc.ata[k] += a[r] * a[s];
-                                k += 1;
-                            }
-                            acc.atb[r] += a[r] * b;
-                        }
-                    }
-                    _ => {
-                        for r in 0..3 {
-                            acc.sum_src[r] += qs[r];
-                            acc.sum_dst[r] += ts[r];
-                            for s in 0..3 {
-                                acc.cross[r][s] += qs[r] * ts[s];
-                            }
-                        }
-                    }
+        src.par_chunks(CHUNK)
+            .zip(pairs.par_chunks_mut(CHUNK))
+            .map(|(src, pairs)| {
+                let mut acc = Accum::zero();
+                for (p, pair) in src.iter().zip(pairs) {
+                    self.add_pair(&mut acc, p, pair, pose, max_d, mode);
                 }
                 acc
             })
             .reduce(Accum::zero, Accum::merge)
+    }
+
+    /// Adds the correspondence of source point `p` (if any) to `acc`.
+    #[inline]
+    fn add_pair(
+        &self,
+        acc: &mut Accum,
+        p: &[f32; 3],
+        pair: &mut Pairing,
+        pose: &Matrix4<f64>,
+        max_d: f32,
+        mode: IcpMode,
+    ) {
+        let q = transform_point_f32(pose, p);
+        let found = match pair.nearest(&self.tree, &q, max_d) {
+            Ok(found) => found,
+            Err(()) => {
+                pair.requery(&self.tree, q, max_d * QUERY_REACH);
+                let kept = &pair.kept;
+                (kept.len > 0 && kept.d2[0] <= max_d * max_d).then(|| (kept.slots[0], kept.d2[0]))
+            }
+        };
+        let Some((slot, d2)) = found else { return };
+        let Some((_, j)) = self.tree.at_slot(slot) else { return };
+        let t = self.points[j as usize];
+        acc.count += 1;
+        acc.sq_err += d2 as f64;
+        let qs = [q[0] as f64, q[1] as f64, q[2] as f64];
+        let ts = [t[0] as f64, t[1] as f64, t[2] as f64];
+        match (mode, self.normals.as_deref()) {
+            (IcpMode::PointToPlane, Some(nr)) => {
+                let n = &nr[j as usize];
+                let n = [n[0] as f64, n[1] as f64, n[2] as f64];
+                let c = [qs[1] * n[2] - qs[2] * n[1], qs[2] * n[0] - qs[0] * n[2], qs[0] * n[1] - qs[1] * n[0]];
+                let a = [c[0], c[1], c[2], n[0], n[1], n[2]];
+                let b = (ts[0] - qs[0]) * n[0] + (ts[1] - qs[1]) * n[1] + (ts[2] - qs[2]) * n[2];
+                let mut k = 0;
+                for r in 0..6 {
+                    for s in r..6 {
+                        acc.ata[k] += a[r] * a[s];
+                        k += 1;
+                    }
+                    acc.atb[r] += a[r] * b;
+                }
+            }
+            _ => {
+                for r in 0..3 {
+                    acc.sum_src[r] += qs[r];
+                    acc.sum_dst[r] += ts[r];
+                    for s in 0..3 {
+                        acc.cross[r][s] += qs[r] * ts[s];
+                    }
+                }
+            }
+        }
     }
 
     /// Checks `src` and `params` against this target (see [`IcpTarget::align`]).
@@ -354,11 +462,10 @@ impl<'a> IcpTarget<'a> {
         let mode = params.mode;
         let needed = mode.min_correspondences();
         let max_d = params.max_correspondence_distance;
-        let max_d2 = max_d * max_d;
         let n_src = src.len() as f64;
         let mut pose = params.initial;
-        let mut hints = vec![u32::MAX; src.len()];
-        let mut acc = self.accumulate(src, &mut hints, &pose, max_d2, mode);
+        let mut pairs = vec![Pairing::NONE; src.len()];
+        let mut acc = self.accumulate(src, &mut pairs, &pose, max_d, mode);
         let mut prev: Option<(f64, f64)> = None;
         let mut iterations = 0;
         while iterations < params.max_iterations {
@@ -384,7 +491,7 @@ impl<'a> IcpTarget<'a> {
             })?;
             pose = update * pose;
             iterations += 1;
-            acc = self.accumulate(src, &mut hints, &pose, max_d2, mode);
+            acc = self.accumulate(src, &mut pairs, &pose, max_d, mode);
         }
         check_correspondences(acc.count, needed, iterations, &pose)?;
         Ok(IcpResult {
@@ -498,6 +605,40 @@ mod tests {
 
     fn pose_error(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
         (a - b).abs().max()
+    }
+
+    #[test]
+    fn kept_pairs_match_a_fresh_query_at_every_step() {
+        let dst = box_surface(3000, 5);
+        let tree = KdTree::new(&dst).unwrap();
+        let src = box_surface(2000, 6);
+        let (max_d, reach) = (0.05f32, 0.05 * QUERY_REACH);
+        let mut pairs = vec![Pairing::NONE; src.len()];
+        let mut at = Matrix4::identity();
+        let (mut kept_answers, mut checked) = (0, 0);
+        for step in 0..40 {
+            // Large moves first, then the shrinking ones of a converging ICP.
+            let scale = 0.03 / (1.0 + step as f64);
+            at = pose(scale, [1.0, (step % 3) as f64 - 1.0, 0.5], [scale, -0.5 * scale, 0.3 * scale]) * at;
+            for (p, pair) in src.iter().zip(pairs.iter_mut()) {
+                let q = transform_point_f32(&at, p);
+                let want = tree.nearest_within(q, max_d * max_d).map(|(_, d2)| d2);
+                let got = match pair.nearest(&tree, &q, max_d) {
+                    Ok(found) => {
+                        kept_answers += 1;
+                        found.map(|(_, d2)| d2)
+                    }
+                    Err(()) => {
+                        pair.requery(&tree, q, reach);
+                        let k = &pair.kept;
+                        (k.len > 0 && k.d2[0] <= max_d * max_d).then_some(k.d2[0])
+                    }
+                };
+                assert_eq!(got, want, "step {step}");
+                checked += 1;
+            }
+        }
+        assert!(kept_answers > checked / 2, "only {kept_answers} of {checked} answers came from the kept points");
     }
 
     #[test]

@@ -134,6 +134,47 @@ impl Found for Best<'_> {
     }
 }
 
+/// The `K` nearest points within a bound, in fixed arrays (no allocation): tree slots and squared
+/// distances, nearest first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestK<const K: usize> {
+    /// Tree slots of the points found, nearest first (the first `len` are valid; see [`KdTree::at_slot`]).
+    pub slots: [u32; K],
+    /// Their squared distances.
+    pub d2: [f32; K],
+    /// How many were found (at most `K`).
+    pub len: usize,
+    /// Every point not among those found is at least this far (squared): the `K`-th distance when `K` were
+    /// found, else the bound of the query.
+    pub beyond_d2: f32,
+}
+
+impl<const K: usize> Found for NearestK<K> {
+    #[inline]
+    fn bound(&self) -> f32 {
+        self.beyond_d2
+    }
+
+    #[inline]
+    fn offer(&mut self, d2: f32, slot: u32) {
+        if d2.is_nan() || d2 >= self.beyond_d2 || self.slots[..self.len].contains(&slot) {
+            return;
+        }
+        let mut pos = self.len.min(K - 1);
+        while pos > 0 && self.d2[pos - 1] > d2 {
+            self.slots[pos] = self.slots[pos - 1];
+            self.d2[pos] = self.d2[pos - 1];
+            pos -= 1;
+        }
+        self.slots[pos] = slot;
+        self.d2[pos] = d2;
+        self.len = (self.len + 1).min(K);
+        if self.len == K {
+            self.beyond_d2 = self.d2[K - 1];
+        }
+    }
+}
+
 /// One inner-node split found while building: (node, axis, value).
 type Split = (usize, u8, f32);
 
@@ -257,6 +298,33 @@ impl KdTree {
         }
         self.search_from_root(&q, &mut best);
         (best.0 != u32::MAX).then(|| (self.ids[best.0 as usize], best.0, best.1))
+    }
+
+    /// The `K` (≥ 1) nearest points to `q` within squared distance `max_d2` (inclusive), with how far all
+    /// the others are at least ([`NearestK::beyond_d2`]); none for a non-finite query. ICP keeps them from one
+    /// iteration to the next: a point that moved by `δ` has its nearest among them as long as the nearest of
+    /// them is closer than `√beyond_d2 − δ`.
+    ///
+    /// `seeds` are tree slots offered before the search (slots beyond the tree are ignored): the previous
+    /// answer for a query near `q` bounds the search from the start. They do not change the answer.
+    pub fn k_nearest_within<const K: usize>(&self, q: [f32; 3], max_d2: f32, seeds: &[u32]) -> NearestK<K> {
+        let mut found = NearestK { slots: [u32::MAX; K], d2: [f32::INFINITY; K], len: 0, beyond_d2: max_d2.next_up() };
+        if K > 0 {
+            for &s in seeds {
+                if let Some(p) = self.points.get(s as usize) {
+                    found.offer(dist2(p, &q), s);
+                }
+            }
+            self.search_from_root(&q, &mut found);
+        }
+        found.beyond_d2 = found.beyond_d2.min(max_d2.next_up());
+        found
+    }
+
+    /// The point at tree slot `slot` (as [`KdTree::nearest_within_hinted`] and
+    /// [`KdTree::k_nearest_within`] return it) and its input index, or `None` beyond the tree.
+    pub fn at_slot(&self, slot: u32) -> Option<([f32; 3], u32)> {
+        Some((*self.points.get(slot as usize)?, self.ids[slot as usize]))
     }
 
     fn search_from_root<C: Found>(&self, q: &[f32; 3], found: &mut C) {
@@ -433,6 +501,45 @@ mod tests {
             let want: Vec<u32> = (0..pts.len() as u32).filter(|&i| dist2(&pts[i as usize], q) <= 0.09).collect();
             assert_eq!(got, want);
         }
+    }
+
+    #[test]
+    fn k_nearest_within_matches_brute_force() {
+        let mut pts = random_cloud(800, 11);
+        pts.extend_from_within(..20);
+        let tree = KdTree::new(&pts).unwrap();
+        let queries = random_cloud(300, 12);
+        let seeds_of = |i: usize| -> Vec<u32> {
+            let prev = queries[i.saturating_sub(1)].map(|v| v * 1.3);
+            let last = tree.k_nearest_within::<6>(prev, 0.05, &[]);
+            last.slots[..last.len].to_vec()
+        };
+        for (i, q) in queries.iter().copied().enumerate() {
+            let q = [q[0] * 1.3, q[1] * 1.3, q[2] * 1.3];
+            let bound = [0.002, 0.01, 0.05, 0.3][i % 4];
+            let mut d: Vec<f32> = pts.iter().map(|p| dist2(p, &q)).filter(|&d| d <= bound).collect();
+            d.sort_by(f32::total_cmp);
+            let check = |len: usize, got: &[f32], slots: &[u32], beyond: f32, k: usize| {
+                assert_eq!(len, d.len().min(k), "query {i}");
+                assert_eq!(got, &d[..len], "query {i}");
+                for (&slot, &g) in slots.iter().zip(got) {
+                    let (p, id) = tree.at_slot(slot).unwrap();
+                    assert_eq!((dist2(&p, &q), pts[id as usize]), (g, p));
+                }
+                let want = if d.len() >= k { d[k - 1] } else { bound.next_up() };
+                assert_eq!(beyond, want, "query {i}");
+            };
+            let one = tree.k_nearest_within::<1>(q, bound, &[]);
+            check(one.len, &one.d2[..one.len], &one.slots[..one.len], one.beyond_d2, 1);
+            let six = tree.k_nearest_within::<6>(q, bound, &[]);
+            check(six.len, &six.d2[..six.len], &six.slots[..six.len], six.beyond_d2, 6);
+            // Seeds (the last answer, a far slot, one beyond the tree, a repeat) change nothing.
+            let seeds = [seeds_of(i), vec![3, 3, u32::MAX]].concat();
+            let seeded = tree.k_nearest_within::<6>(q, bound, &seeds);
+            check(seeded.len, &seeded.d2[..seeded.len], &seeded.slots[..seeded.len], seeded.beyond_d2, 6);
+        }
+        assert_eq!(tree.at_slot(u32::MAX), None);
+        assert_eq!(tree.k_nearest_within::<3>([f32::NAN; 3], 1.0, &[0, 1]).len, 0);
     }
 
     #[test]

@@ -11,7 +11,9 @@
 # OUT_DIR/prnn-bank.json to assets/models/ to ship them. The ground-truth sequences are the parser's cuboids of each
 # model, the seed's pipeline (`python -m parse3d_train.prnn.parsed`, each cuboid in canonical form; it prints the
 # parser's check against the parts): the shipped models, 40 minutes. SEQUENCES=parts trains on the models' exact
-# parts instead (the earlier shipped models; BENCHMARKS.md compares the two).
+# parts instead (the earlier shipped models; BENCHMARKS.md compares the two). The shipped models were trained on the
+# parser of commit 6a13e25: to reproduce them, build the CLI there and pass it as PARSE3D (the model card, "Reproducing
+# them", gives the figures of today's parser).
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 OUT="$(realpath -m "${1:-$ROOT/runs/prnn}")"

@@ -43,7 +43,7 @@ use parse3d_core::geometry::transform::{rigid, transform_point_f32};
 use rayon::prelude::*;
 
 use crate::error::{CloudError, check_cloud, check_positive};
-use crate::kdtree::{KdTree, NearestK};
+use crate::kdtree::{KdTree, NearestK, dist2};
 use crate::normals::{NormalParams, estimate_normals_with_tree};
 
 /// What an ICP iteration minimises.
@@ -264,7 +264,7 @@ impl Pairing {
         }
         let d = best.1.sqrt();
         if d * (1.0 + MARGIN) < free {
-            return Ok((d <= max_d).then_some(best));
+            return Ok((best.1 <= max_d * max_d).then_some(best));
         }
         if d.min(free) > max_d * (1.0 + MARGIN) {
             return Ok(None);
@@ -278,12 +278,6 @@ impl Pairing {
         self.anchor = q;
         self.beyond = self.kept.beyond_d2.sqrt();
     }
-}
-
-#[inline]
-fn dist2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
-    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
 }
 
 impl<'a> IcpTarget<'a> {

@@ -62,8 +62,9 @@ impl Neighbours {
     }
 }
 
+/// The squared distance between two points.
 #[inline]
-fn dist2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+pub(crate) fn dist2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
     let dx = a[0] - b[0];
     let dy = a[1] - b[1];
     let dz = a[2] - b[2];

@@ -160,7 +160,8 @@ pub struct Primitive {
     pub euler_zyx: [f64; 3],
     /// Input points this primitive explains (see [`ParseResult::assignment`]).
     pub points: usize,
-    /// Its field energy at the last kernel width (grid units).
+    /// Its field energy at the last kernel width (grid units), before the
+    /// faces were tightened to the input points.
     pub energy: f64,
     /// The primitive this one mirrors across the symmetry plane, if any.
     pub mirror_of: Option<usize>,

@@ -108,18 +108,17 @@ fn bench_icp(c: &mut Criterion) {
 /// Camera-frame points of Redwood living room 1 depth frame `frame`, every second pixel (as
 /// `benches/compare_geometry.py --case icp_real` makes them for Open3D), or `None` without the real data.
 fn redwood_cloud(frame: usize) -> Option<Vec<[f32; 3]>> {
-    use parse3d_scene::rgbd::{DepthEncoding, read_depth};
+    use parse3d_scene::rgbd::{DepthEncoding, backproject, read_depth};
     let dir = parse3d_core::testdata::shared_data("rgbd/redwood_livingroom1/depth")?;
     let depth = read_depth(&dir.join(format!("{frame:05}.png")), DepthEncoding::Millimetres).unwrap();
-    let mut pts = Vec::new();
-    for v in (0..depth.height()).step_by(2) {
-        for u in (0..depth.width()).step_by(2) {
-            let z = depth.pixel(u, v)[0];
-            if z > 0.0 {
-                pts.push([(u as f32 - 319.5) * z / 525.0, (v as f32 - 239.5) * z / 525.0, z]);
-            }
-        }
-    }
+    let camera = parse3d_core::Pinhole::new(525.0, 525.0, 319.5, 239.5, depth.width(), depth.height()).unwrap();
+    let cloud = backproject(&depth, &camera).unwrap();
+    let pts = (0..depth.height())
+        .step_by(2)
+        .flat_map(|v| (0..depth.width()).step_by(2).map(move |u| (u, v)))
+        .map(|(u, v)| <[f32; 3]>::try_from(cloud.pixel(u, v)).unwrap())
+        .filter(|p| p[2].is_finite())
+        .collect();
     Some(pts)
 }
 

@@ -273,32 +273,11 @@ impl KdTree {
     /// The nearest point to `q` within squared distance `max_d2` (inclusive):
     /// its input index and squared distance, or `None` when no point is that
     /// close (or `q` is not finite). The bound prunes the search from the
-    /// start, so a query far from the cloud costs little: this is the query
-    /// for ICP correspondences.
+    /// start, so a query far from the cloud costs little.
     pub fn nearest_within(&self, q: [f32; 3], max_d2: f32) -> Option<(u32, f32)> {
-        self.nearest_within_hinted(q, max_d2, None).map(|(id, _, d2)| (id, d2))
-    }
-
-    /// [`KdTree::nearest_within`] started from a hint: `hint` is a tree slot
-    /// returned by an earlier query (for a query near the previous one, such
-    /// as the same source point one ICP iteration later), whose distance
-    /// bounds the search from the start. Returns the input index, the tree
-    /// slot to pass as the next hint, and the squared distance; the answer is
-    /// the same nearest point as without a hint (up to ties). A hint beyond
-    /// the tree is ignored.
-    pub fn nearest_within_hinted(&self, q: [f32; 3], max_d2: f32, hint: Option<u32>) -> Option<(u32, u32, f32)> {
-        let bound = max_d2.next_up();
-        let mut best = (u32::MAX, bound);
-        if let Some(h) = hint
-            && let Some(p) = self.points.get(h as usize)
-        {
-            let d = dist2(p, &q);
-            if d < bound {
-                best = (h, d);
-            }
-        }
+        let mut best = (u32::MAX, max_d2.next_up());
         self.search_from_root(&q, &mut best);
-        (best.0 != u32::MAX).then(|| (self.ids[best.0 as usize], best.0, best.1))
+        (best.0 != u32::MAX).then(|| (self.ids[best.0 as usize], best.1))
     }
 
     /// The `K` (≥ 1) nearest points to `q` within squared distance `max_d2` (inclusive), with how far all
@@ -322,8 +301,8 @@ impl KdTree {
         found
     }
 
-    /// The point at tree slot `slot` (as [`KdTree::nearest_within_hinted`] and
-    /// [`KdTree::k_nearest_within`] return it) and its input index, or `None` beyond the tree.
+    /// The point at tree slot `slot` (as [`KdTree::k_nearest_within`] returns it) and its input index, or
+    /// `None` beyond the tree.
     pub fn at_slot(&self, slot: u32) -> Option<([f32; 3], u32)> {
         Some((*self.points.get(slot as usize)?, self.ids[slot as usize]))
     }
@@ -560,14 +539,6 @@ mod tests {
             }
         }
         assert_eq!(tree.nearest_within(pts[3], 0.0).map(|r| r.1), Some(0.0), "the bound is inclusive");
-        let mut hint = None;
-        for (i, q) in random_cloud(300, 9).into_iter().enumerate() {
-            let q = [q[0] * 1.2, q[1] * 1.2, q[2] * 1.2];
-            let plain = tree.nearest_within(q, 0.05);
-            let hinted = tree.nearest_within_hinted(q, 0.05, hint);
-            assert_eq!(plain, hinted.map(|h| (h.0, h.2)), "query {i} with hint {hint:?}");
-            hint = hinted.map(|h| h.1).or(if i % 3 == 0 { Some(u32::MAX) } else { Some(i as u32) });
-        }
     }
 
     #[test]

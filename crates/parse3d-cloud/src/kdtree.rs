@@ -62,14 +62,7 @@ impl Neighbours {
     }
 }
 
-/// The squared distance between two points.
-#[inline]
-pub(crate) fn dist2(a: &[f32; 3], b: &[f32; 3]) -> f32 {
-    let dx = a[0] - b[0];
-    let dy = a[1] - b[1];
-    let dz = a[2] - b[2];
-    dx * dx + dy * dy + dz * dz
-}
+pub(crate) use parse3d_core::geometry::vec3::dist2_f32 as dist2;
 
 /// A bounded, sorted buffer of the `k` best `(dist2, index)` pairs.
 struct Best<'a> {
@@ -355,14 +348,30 @@ impl KdTree {
     /// particular order), written into `out` (cleared first).
     pub fn within_into(&self, q: [f32; 3], radius: f32, out: &mut Vec<u32>) {
         out.clear();
-        self.within_rec(0, 0, self.points.len(), &q, radius * radius, out);
+        self.for_each_within(q, radius, |slot, _| out.push(self.ids[slot]));
     }
 
-    fn within_rec(&self, node: usize, start: usize, end: usize, q: &[f32; 3], r2: f32, out: &mut Vec<u32>) {
+    /// Calls `visit(slot, dist2)` for every point within `radius` of `q` (inclusive, in tree order), with the
+    /// point's slot in [`KdTree::ids_in_tree_order`] and its squared distance. Callers that keep their
+    /// per-point data in tree order read it contiguously, and no list of neighbours is built.
+    pub fn for_each_within(&self, q: [f32; 3], radius: f32, mut visit: impl FnMut(usize, f32)) {
+        self.within_rec(0, 0, self.points.len(), &q, radius * radius, &mut visit);
+    }
+
+    fn within_rec(
+        &self,
+        node: usize,
+        start: usize,
+        end: usize,
+        q: &[f32; 3],
+        r2: f32,
+        visit: &mut impl FnMut(usize, f32),
+    ) {
         if end - start <= LEAF_SIZE {
-            for j in start..end {
-                if dist2(&self.points[j], q) <= r2 {
-                    out.push(self.ids[j]);
+            for (j, p) in self.points[start..end].iter().enumerate() {
+                let d2 = dist2(p, q);
+                if d2 <= r2 {
+                    visit(start + j, d2);
                 }
             }
             return;
@@ -370,10 +379,10 @@ impl KdTree {
         let mid = start + (end - start) / 2;
         let diff = q[self.axes[node] as usize] - self.splits[node];
         if diff <= 0.0 || diff * diff <= r2 {
-            self.within_rec(2 * node + 1, start, mid, q, r2, out);
+            self.within_rec(2 * node + 1, start, mid, q, r2, visit);
         }
         if diff >= 0.0 || diff * diff <= r2 {
-            self.within_rec(2 * node + 2, mid, end, q, r2, out);
+            self.within_rec(2 * node + 2, mid, end, q, r2, visit);
         }
     }
 

@@ -110,23 +110,29 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
     let reach = (params.scale_factor * med / h).ceil() as i64;
     let keys = vertices_near(pts, &origin, h, reach);
     let tree = KdTree::new(pts)?;
+    // The samples in the tree's order: a query's neighbours then lie in a few contiguous runs.
+    let by_slot: Vec<Sample> = tree
+        .ids_in_tree_order()
+        .iter()
+        .map(|&i| {
+            let i = i as usize;
+            Sample::new(pts[i], samples.normals[i], sigmas[i])
+        })
+        .collect();
     let mut values = vec![0f32; keys.len()];
     let mut ok = vec![false; keys.len()];
     let radius = (3.0 * sigma_max) as f32;
-    keys.par_iter().zip(values.par_iter_mut()).zip(ok.par_iter_mut()).with_min_len(256).for_each_init(
-        Vec::new,
-        |buf, ((&k, value), trusted)| {
+    keys.par_iter().zip(values.par_iter_mut()).zip(ok.par_iter_mut()).with_min_len(256).for_each(
+        |((&k, value), trusted)| {
             let c = crate::grid::unpack(k);
             let q = [0, 1, 2].map(|d| origin[d] + h * c[d] as f64);
-            tree.within_into(q.map(|v| v as f32), radius, buf);
             let (mut fw, mut w) = (0.0f64, 0.0f64);
-            for &i in buf.iter() {
-                let i = i as usize;
-                if let Some((f, wi)) = basis(&q, &pts[i], &samples.normals[i], sigmas[i]) {
+            tree.for_each_within(q.map(|v| v as f32), radius, |slot, _| {
+                if let Some((f, wi)) = basis(&q, &by_slot[slot]) {
                     fw += f * wi;
                     w += wi;
                 }
-            }
+            });
             *trusted = w > params.confidence_threshold;
             *value = if w > 0.0 { (fw / w) as f32 } else { 0.0 };
         },
@@ -142,21 +148,38 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
     Ok(mesh)
 }
 
-/// FSSR's basis value and weight of the sample at `p` (normal `n`, scale `s`) at `q`; `None` outside its
-/// support.
+/// One oriented sample: position, unit normal, and the constants of its basis at scale `σ`.
+struct Sample {
+    p: [f32; 3],
+    n: [f32; 3],
+    /// `1 / σ`.
+    inv_sigma: f64,
+    /// The basis' amplitude `1 / (2π σ⁴)`.
+    amplitude: f64,
+}
+
+impl Sample {
+    fn new(p: [f32; 3], n: [f32; 3], sigma: f64) -> Self {
+        Self { p, n, inv_sigma: 1.0 / sigma, amplitude: 1.0 / (std::f64::consts::TAU * sigma.powi(4)) }
+    }
+}
+
+/// FSSR's basis value and weight of sample `s` at `q`; `None` outside its support. The support test needs
+/// no square root: `|x| < 3σ` and `r² = |d|² − x² < 9σ²`.
 #[inline]
-fn basis(q: &[f64; 3], p: &[f32; 3], n: &[f32; 3], s: f64) -> Option<(f64, f64)> {
+fn basis(q: &[f64; 3], s: &Sample) -> Option<(f64, f64)> {
+    let (p, n) = (&s.p, &s.n);
     let d = [q[0] - p[0] as f64, q[1] - p[1] as f64, q[2] - p[2] as f64];
-    let x = d[0] * n[0] as f64 + d[1] * n[1] as f64 + d[2] * n[2] as f64;
-    let d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    let r = (d2 - x * x).max(0.0).sqrt();
-    let (u, v) = (x / s, r / s);
-    if !(-3.0..3.0).contains(&u) || v >= 3.0 {
+    let u = (d[0] * n[0] as f64 + d[1] * n[1] as f64 + d[2] * n[2] as f64) * s.inv_sigma;
+    let d2 = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * (s.inv_sigma * s.inv_sigma);
+    let v2 = (d2 - u * u).max(0.0);
+    if !(-3.0..3.0).contains(&u) || v2 >= 9.0 {
         return None;
     }
+    let v = v2.sqrt();
     let wx = if u < 0.0 { u * u / 9.0 + 2.0 * u / 3.0 + 1.0 } else { 2.0 * u * u * u / 27.0 - u * u / 3.0 + 1.0 };
-    let wr = 2.0 * v * v * v / 27.0 - v * v / 3.0 + 1.0;
-    let f = x / (std::f64::consts::TAU * s.powi(4)) * (-0.5 * (u * u + v * v)).exp();
+    let wr = 2.0 * v * v2 / 27.0 - v2 / 3.0 + 1.0;
+    let f = u / s.inv_sigma * s.amplitude * (-0.5 * d2).exp();
     Some((f, wx * wr))
 }
 

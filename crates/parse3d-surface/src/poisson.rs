@@ -13,7 +13,7 @@
 use rayon::prelude::*;
 
 use crate::grid::{SparseGrid, pack, unpack, vertices_near};
-use crate::sparse::pcg;
+use crate::sparse::{column_norms, pcg};
 use crate::{OrientedPoints, SurfaceError};
 use parse3d_core::TriMesh;
 
@@ -205,7 +205,7 @@ fn solve_level(samples: &OrientedPoints, level: &Level, params: &PoissonParams, 
             }
         });
     };
-    pcg(apply, &diag, &b, x, params.tolerance, params.max_cg_iterations);
+    pcg(apply, &diag, &b, x, &column_norms(&b), params.tolerance, params.max_cg_iterations);
 }
 
 /// The trilinear interpolation of the coarse solution at the fine level's vertices (twice as many cells).

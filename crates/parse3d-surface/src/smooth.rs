@@ -12,7 +12,7 @@ use parse3d_core::geometry::vec3::{cross, dist, dot, norm, sub};
 use rayon::prelude::*;
 
 use crate::SurfaceError;
-use crate::sparse::{Csr, pcg};
+use crate::sparse::{Csr, column_norms};
 
 /// Parameters of [`smooth_mesh`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,9 +22,11 @@ pub struct SmoothParams {
     /// The step `τ` in units of the squared mean edge length (> 0; default 0.3: five steps damp bumps of a
     /// few edges' wavelength, as a contoured surface has, and barely move longer ones).
     pub time_step: f64,
-    /// Relative residual at which each solve stops (> 0; default 1e-4: on a noisy sphere the vertices end
-    /// within 1 % of an edge of a 1e-9 solve, `smooth::tests`; 1e-6 takes about 1.6× the conjugate-gradient
-    /// iterations).
+    /// Residual at which each solve stops, relative to the first step's right side (its largest coordinate
+    /// column; > 0; default 1e-4: on a noisy sphere the vertices end within 1 % of an edge of a 1e-9 solve,
+    /// `smooth::tests`; 1e-6 takes about 1.6× the conjugate-gradient iterations). Every step is solved to the
+    /// same absolute residual, so the later steps, whose right sides shrink as the surface smooths, are not
+    /// solved more finely than the first.
     pub tolerance: f64,
     /// Conjugate-gradient iterations per solve at most (default 500).
     pub max_cg_iterations: usize,
@@ -60,20 +62,29 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
     let volume = (params.preserve_volume && crate::clean::is_closed(mesh)).then(|| signed_volume(&x, &mesh.triangles));
     // Each solve starts from the previous step's displacement: the flow changes slowly from step to step, so
     // that start is already close (the first starts from rest).
-    let mut delta = vec![[0.0; 3]; x.len()];
+    // The solves carry a fourth, zero column: a row's four columns fill one AVX register.
+    let mut delta = vec![[0.0; 4]; x.len()];
+    let mut padded = vec![[0.0; 4]; x.len()];
+    let mut b = vec![[0.0; 4]; x.len()];
     let mut system = Cotangent::new(x.len(), &mesh.triangles);
+    let mut reference = None;
     for _ in 0..params.iterations {
         // `(M + τK) Xⁿ⁺¹ = M Xⁿ` as `(M + τK) Δ = −τK Xⁿ`: the right side does not change when the mesh moves
         // (K annihilates translations), so neither does the solve's accuracy.
         system.update(&x, &mesh.triangles, tau);
-        let mut b = vec![[0.0; 3]; x.len()];
-        system.stiffness.mul(&x, &mut b);
+        padded.iter_mut().zip(&x).for_each(|(q, p)| *q = [p[0], p[1], p[2], 0.0]);
+        system.stiffness.mul(&padded, &mut b);
         b.iter_mut().for_each(|v| *v = v.map(|c| -c));
         // From here the matrix is `M + τK`: one product per conjugate-gradient iteration.
         system.add_mass_to_diagonal();
-        let diagonal = system.stiffness.diagonal();
-        let apply = |u: &[[f64; 3]], v: &mut [[f64; 3]]| system.stiffness.mul(u, v);
-        let s = pcg(apply, &diagonal, &b, &mut delta, params.tolerance, params.max_cg_iterations);
+        // One reference for the three coordinates, the first step's largest column: a position error weighs
+        // the same along every axis, and a mesh flat along one axis has a zero column there.
+        let reference = *reference.get_or_insert_with(|| [column_norms(&b).into_iter().fold(0.0, f64::max); 4]);
+        if reference[0] == 0.0 {
+            // `K X = 0`: the mesh is at rest under the flow, and every step would leave it there.
+            break;
+        }
+        let s = system.stiffness.solve(&b, &mut delta, &reference, params.tolerance, params.max_cg_iterations);
         if s.residual > 100.0 * params.tolerance {
             return Err(SurfaceError::NotConverged {
                 what: "curvature-flow step".into(),

@@ -98,6 +98,7 @@ impl Csr {
     }
 
     /// `y = A x` for `N` columns at once.
+    #[inline(always)]
     pub fn mul<const N: usize>(&self, x: &[[f64; N]], y: &mut [[f64; N]]) {
         for_each_row(y.len() >= PARALLEL_ROWS, y, |r, out| {
             let mut acc = [0.0; N];
@@ -112,6 +113,44 @@ impl Csr {
     }
 }
 
+impl Csr {
+    /// [`pcg`] on this matrix with its own diagonal as the preconditioner, compiled for the baseline CPU and,
+    /// where the CPU has it, for AVX2, with bit-identical results (no fused multiply-adds either way). With
+    /// `N` = 4 each row's columns fill one AVX register.
+    pub fn solve<const N: usize>(
+        &self,
+        b: &[[f64; N]],
+        x: &mut [[f64; N]],
+        reference: &[f64; N],
+        tol: f64,
+        max_iter: usize,
+    ) -> Solve {
+        let diag = self.diagonal();
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: `solve_avx2` only needs the CPU to have AVX2, checked just above.
+            #[allow(unsafe_code)]
+            return unsafe { solve_avx2(self, &diag, b, x, reference, tol, max_iter) };
+        }
+        pcg(|u, v| self.mul(u, v), &diag, b, x, reference, tol, max_iter)
+    }
+}
+
+/// [`Csr::solve`] compiled for CPUs with AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn solve_avx2<const N: usize>(
+    a: &Csr,
+    diag: &[f64],
+    b: &[[f64; N]],
+    x: &mut [[f64; N]],
+    reference: &[f64; N],
+    tol: f64,
+    max_iter: usize,
+) -> Solve {
+    pcg(|u, v| a.mul(u, v), diag, b, x, reference, tol, max_iter)
+}
+
 /// Systems with fewer rows than this are solved on the calling thread: a vector pass over them takes a few
 /// microseconds, less than handing it to the thread pool and waiting for it (which, on a loaded machine,
 /// can take a scheduler tick).
@@ -121,6 +160,7 @@ const PARALLEL_ROWS: usize = 1 << 16;
 const CHUNK: usize = 4096;
 
 /// `f(i, &mut v[i])` for every row, in parallel when `par`.
+#[inline(always)]
 fn for_each_row<T: Send>(par: bool, v: &mut [T], f: impl Fn(usize, &mut T) + Sync + Send) {
     if par {
         v.par_iter_mut().enumerate().with_min_len(CHUNK).for_each(|(i, x)| f(i, x));
@@ -134,11 +174,17 @@ fn for_each_row<T: Send>(par: bool, v: &mut [T], f: impl Fn(usize, &mut T) + Syn
 pub(crate) struct Solve {
     /// Iterations run.
     pub iterations: usize,
-    /// The largest relative residual `‖b − Ax‖ / ‖b‖` over the columns.
+    /// The largest relative residual `‖b − Ax‖ / reference` over the columns.
     pub residual: f64,
 }
 
+/// The Euclidean norm of each column.
+pub(crate) fn column_norms<const N: usize>(b: &[[f64; N]]) -> [f64; N] {
+    dots(b.len() >= PARALLEL_ROWS, b, b).map(f64::sqrt)
+}
+
 /// The per-column dot products of `a` and `b`, in parallel when `par`.
+#[inline(always)]
 fn dots<const N: usize>(par: bool, a: &[[f64; N]], b: &[[f64; N]]) -> [f64; N] {
     let add = |mut s: [f64; N], (u, v): (&[f64; N], &[f64; N])| {
         for d in 0..N {
@@ -165,6 +211,7 @@ type Sums<const N: usize> = ([f64; N], [f64; N]);
 
 /// The conjugate-gradient step `x += α p`, `r −= α Ap`, returning the [`Sums`] after the update, in parallel
 /// chunks when `par`.
+#[inline(always)]
 fn step<const N: usize>(
     par: bool,
     alpha: &[f64; N],
@@ -197,6 +244,7 @@ fn step<const N: usize>(
 }
 
 /// The new search direction `p = inv ∘ r + β p`, in parallel when `par`.
+#[inline(always)]
 fn next_direction<const N: usize>(par: bool, beta: &[f64; N], p: &mut [[f64; N]], r: &[[f64; N]], inv: &[f64]) {
     let rows = |p: &mut [[f64; N]], r: &[[f64; N]], inv: &[f64]| {
         for ((pi, ri), &m) in p.iter_mut().zip(r).zip(inv) {
@@ -215,15 +263,18 @@ fn next_direction<const N: usize>(par: bool, beta: &[f64; N], p: &mut [[f64; N]]
 }
 
 /// Solves `A x = b` (symmetric positive definite `A`, given as `apply(x, y)`: `y = A x`, and its diagonal)
-/// by conjugate gradients with a Jacobi preconditioner, from the initial `x`, until every column's relative
-/// residual is below `tol` or `max_iter` iterations ran. Systems of fewer than [`PARALLEL_ROWS`] rows run
+/// by conjugate gradients with a Jacobi preconditioner, from the initial `x`, until every column's residual
+/// norm is below `tol` times that column's `reference` (usually [`column_norms`] of `b`) or `max_iter`
+/// iterations ran. Systems of fewer than [`PARALLEL_ROWS`] rows run
 /// on the calling thread. Each iteration is the product and three passes over the vectors (`pᵀAp`; the
 /// updates of `x` and `r` with both of `r`'s dot products; the new direction); `z = M⁻¹ r` is never stored.
+#[inline(always)]
 pub(crate) fn pcg<const N: usize>(
     apply: impl Fn(&[[f64; N]], &mut [[f64; N]]),
     diag: &[f64],
     b: &[[f64; N]],
     x: &mut [[f64; N]],
+    reference: &[f64; N],
     tol: f64,
     max_iter: usize,
 ) -> Solve {
@@ -233,7 +284,7 @@ pub(crate) fn pcg<const N: usize>(
     let mut r = vec![[0.0; N]; n];
     apply(x, &mut r);
     for_each_row(par, &mut r, |i, ri| *ri = std::array::from_fn(|d| b[i][d] - ri[d]));
-    let bnorm = dots(par, b, b).map(|v| v.sqrt().max(f64::MIN_POSITIVE));
+    let bnorm = reference.map(|v| v.max(f64::MIN_POSITIVE));
     let mut p: Vec<[f64; N]> = r.iter().zip(&inv).map(|(ri, m)| ri.map(|v| v * m)).collect();
     let mut ap = vec![[0.0; N]; n];
     let mut rz = dots(par, &r, &p);

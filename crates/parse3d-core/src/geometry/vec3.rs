@@ -63,6 +63,13 @@ pub fn dist(a: Vec3, b: Vec3) -> f64 {
     norm(sub(a, b))
 }
 
+/// The squared distance `|a − b|²` of two `f32` points, in `f32` (what point-cloud searches compare).
+#[inline]
+pub fn dist2_f32(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+    let d = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+}
+
 /// `a / |a|`, or `None` when `|a|` is zero or not finite.
 #[inline]
 pub fn normalize(a: Vec3) -> Option<Vec3> {

@@ -76,3 +76,22 @@ fn the_default_tolerance_moves_vertices_by_a_small_fraction_of_an_edge() {
     let worst = worst.fold(0.0, f64::max);
     assert!(worst < 0.01 * edge, "default vs tight tolerance: {worst} apart, edge {edge}");
 }
+
+#[test]
+fn a_flat_sheet_stays_flat_and_its_solves_converge() {
+    // A 20 x 20 grid of squares in z = 0, each split in two: the z column of every right side is zero.
+    let n = 21u32;
+    let positions = (0..n * n).map(|i| [(i % n) as f32 * 0.1, (i / n) as f32 * 0.1, 0.0]).collect();
+    let triangles = (0..n - 1)
+        .flat_map(|y| (0..n - 1).map(move |x| (x, y)))
+        .flat_map(|(x, y)| {
+            let v = y * n + x;
+            [[v, v + 1, v + n + 1], [v, v + n + 1, v + n]]
+        })
+        .collect();
+    let sheet = TriMesh { positions, triangles, normals: None, uvs: None };
+    let smoothed = smooth_mesh(&sheet, &SmoothParams::default()).unwrap();
+    assert!(smoothed.positions.iter().all(|p| p[2] == 0.0));
+    let moved = smoothed.positions.iter().zip(&sheet.positions).filter(|(a, b)| a != b).count();
+    assert!(moved > 0, "the sheet's boundary vertices move under the flow");
+}

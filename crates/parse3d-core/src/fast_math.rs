@@ -3,8 +3,9 @@
 //! serve, and several times cheaper than the libm calls.
 //!
 //! ```
-//! use parse3d_core::fast_math::{atan2, atan2_f32};
+//! use parse3d_core::fast_math::{atan2, atan2_f32, exp};
 //! assert!((atan2(1.0, -2.0) - 1.0f64.atan2(-2.0)).abs() < 3e-7);
+//! assert!((exp(-4.5) / (-4.5f64).exp() - 1.0).abs() < 1e-13);
 //! assert!((atan2_f32(-3.0, 0.5) - (-3.0f32).atan2(0.5)).abs() < 5e-7);
 //! assert_eq!(atan2(0.0, 0.0), 0.0);
 //! ```
@@ -53,6 +54,40 @@ pub fn atan2_f32(y: f32, x: f32) -> f32 {
     if y < 0.0 { -a } else { a }
 }
 
+/// `eˣ` by range reduction (`x = k ln 2 + r`, `|r| ≤ ln 2 / 2`) and a degree-11 Taylor polynomial, with
+/// `2ᵏ` built from its bits: relative error below 1e-13, no table, no branch (so loops over it vectorise),
+/// and several times faster than `f64::exp`. `x` is clamped to `[−708, 709]`, where `eˣ` is a normal
+/// `f64`; NaN gives NaN.
+#[inline(always)]
+pub fn exp(x: f64) -> f64 {
+    // 1.5 · 2⁵²: adding it rounds to the nearest integer, which lands in the low bits.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    const LN2_HI: f64 = 0.693_147_180_369_123_8;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    let x = x.clamp(-708.0, 709.0);
+    let t = x * std::f64::consts::LOG2_E + SHIFTER;
+    let k = t - SHIFTER;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let mut p = 1.0 / 39_916_800.0;
+    for c in [
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        p = p * r + c;
+    }
+    let bits = (t.to_bits() as i64 - SHIFTER.to_bits() as i64 + 1023) << 52;
+    p * f64::from_bits(bits as u64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -62,6 +97,11 @@ mod tests {
         #[test]
         fn atan2_matches_std(y in -10.0f64..10.0, x in -10.0f64..10.0) {
             prop_assert!((atan2(y, x) - y.atan2(x)).abs() < 3e-7);
+        }
+
+        #[test]
+        fn exp_matches_std(x in -708.0f64..709.0) {
+            prop_assert!((exp(x) / x.exp() - 1.0).abs() < 1e-13, "{x}: {} vs {}", exp(x), x.exp());
         }
 
         #[test]

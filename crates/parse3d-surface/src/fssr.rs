@@ -15,10 +15,10 @@
 //! module), so regions no sample supports stay open instead of being hallucinated.
 
 use parse3d_cloud::KdTree;
-use rayon::prelude::*;
 
 use crate::grid::{MAX_COORD, SparseGrid, vertices_near};
 use crate::{OrientedPoints, SurfaceError};
+use field::{Field, Sample};
 use parse3d_core::TriMesh;
 
 /// The grid origin's offset, in cells, from a whole number of cells below the samples' bounds.
@@ -119,24 +119,8 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
             Sample::new(pts[i], samples.normals[i], sigmas[i])
         })
         .collect();
-    let mut values = vec![0f32; keys.len()];
-    let mut ok = vec![false; keys.len()];
-    let radius = (3.0 * sigma_max) as f32;
-    keys.par_iter().zip(values.par_iter_mut()).zip(ok.par_iter_mut()).with_min_len(256).for_each(
-        |((&k, value), trusted)| {
-            let c = crate::grid::unpack(k);
-            let q = [0, 1, 2].map(|d| origin[d] + h * c[d] as f64);
-            let (mut fw, mut w) = (0.0f64, 0.0f64);
-            tree.for_each_within(q.map(|v| v as f32), radius, |slot, _| {
-                if let Some((f, wi)) = basis(&q, &by_slot[slot]) {
-                    fw += f * wi;
-                    w += wi;
-                }
-            });
-            *trusted = w > params.confidence_threshold;
-            *value = if w > 0.0 { (fw / w) as f32 } else { 0.0 };
-        },
-    );
+    let field = Field { keys: &keys, origin, h, tree: &tree, by_slot: &by_slot, radius: 3.0 * sigma_max };
+    let (values, ok) = field.evaluate(params.confidence_threshold);
     let grid = SparseGrid { origin, h, keys, values, ok };
     let mesh = grid.contour(0.0);
     if mesh.triangles.is_empty() {
@@ -148,40 +132,6 @@ pub fn reconstruct_fssr(samples: &OrientedPoints, params: &FssrParams) -> Result
     Ok(mesh)
 }
 
-/// One oriented sample: position, unit normal, and the constants of its basis at scale `σ`.
-struct Sample {
-    p: [f32; 3],
-    n: [f32; 3],
-    /// `1 / σ`.
-    inv_sigma: f64,
-    /// The basis' amplitude `1 / (2π σ⁴)`.
-    amplitude: f64,
-}
-
-impl Sample {
-    fn new(p: [f32; 3], n: [f32; 3], sigma: f64) -> Self {
-        Self { p, n, inv_sigma: 1.0 / sigma, amplitude: 1.0 / (std::f64::consts::TAU * sigma.powi(4)) }
-    }
-}
-
-/// FSSR's basis value and weight of sample `s` at `q`; `None` outside its support. The support test needs
-/// no square root: `|x| < 3σ` and `r² = |d|² − x² < 9σ²`.
-#[inline]
-fn basis(q: &[f64; 3], s: &Sample) -> Option<(f64, f64)> {
-    let (p, n) = (&s.p, &s.n);
-    let d = [q[0] - p[0] as f64, q[1] - p[1] as f64, q[2] - p[2] as f64];
-    let u = (d[0] * n[0] as f64 + d[1] * n[1] as f64 + d[2] * n[2] as f64) * s.inv_sigma;
-    let d2 = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * (s.inv_sigma * s.inv_sigma);
-    let v2 = (d2 - u * u).max(0.0);
-    if !(-3.0..3.0).contains(&u) || v2 >= 9.0 {
-        return None;
-    }
-    let v = v2.sqrt();
-    let wx = if u < 0.0 { u * u / 9.0 + 2.0 * u / 3.0 + 1.0 } else { 2.0 * u * u * u / 27.0 - u * u / 3.0 + 1.0 };
-    let wr = 2.0 * v * v2 / 27.0 - v2 / 3.0 + 1.0;
-    let f = u / s.inv_sigma * s.amplitude * (-0.5 * d2).exp();
-    Some((f, wx * wr))
-}
-
+mod field;
 #[cfg(test)]
 mod tests;

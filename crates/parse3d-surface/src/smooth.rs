@@ -152,6 +152,8 @@ struct Cotangent {
     opposite: Vec<[usize; 3]>,
     /// Per slot, the summed half cotangents of its edge (scratch; only the slots `(i, j)`, `i < j`, are used).
     weights: Vec<f64>,
+    /// Per triangle, its area and the half cotangents of its three corners (scratch).
+    corners: Vec<[f64; 4]>,
 }
 
 impl Cotangent {
@@ -172,23 +174,32 @@ impl Cotangent {
         let edges = stiffness.upper_entries().map(|(i, j, ij)| (i, j, ij, slot(j, i))).collect();
         let diagonal = (0..n as u32).map(|i| slot(i, i)).collect();
         let weights = vec![0.0; stiffness.stored()];
-        Self { edges, diagonal, opposite, weights, mass: vec![0.0; n], stiffness }
+        Self { edges, diagonal, opposite, weights, corners: Vec::new(), mass: vec![0.0; n], stiffness }
     }
 
     /// Rewrites `τ K` and `M` for positions `x`.
     fn update(&mut self, x: &[[f64; 3]], tris: &[[u32; 3]], tau: f64) {
+        // Each triangle's area and half cotangents in parallel, then summed into the vertices and edges.
+        tris.par_iter()
+            .map(|t| {
+                let p = t.map(|i| x[i as usize]);
+                let area = 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+                let half_cot = |k: usize| {
+                    let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
+                    let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
+                    0.5 * dot(u, v) / c
+                };
+                [area, half_cot(0), half_cot(1), half_cot(2)]
+            })
+            .collect_into_vec(&mut self.corners);
         self.mass.fill(0.0);
         self.weights.fill(0.0);
-        for (t, opp) in tris.iter().zip(&self.opposite) {
-            let p = t.map(|i| x[i as usize]);
-            let area = 0.5 * norm(cross(sub(p[1], p[0]), sub(p[2], p[0])));
+        for ((t, opp), c) in tris.iter().zip(&self.opposite).zip(&self.corners) {
             for &i in t {
-                self.mass[i as usize] += area / 3.0;
+                self.mass[i as usize] += c[0] / 3.0;
             }
             for k in 0..3 {
-                let (u, v) = (sub(p[(k + 1) % 3], p[k]), sub(p[(k + 2) % 3], p[k]));
-                let c = norm(cross(u, v)).max(1e-12 * norm(u) * norm(v) + f64::MIN_POSITIVE);
-                self.weights[opp[k]] += 0.5 * dot(u, v) / c;
+                self.weights[opp[k]] += c[k + 1];
             }
         }
         self.mass.iter_mut().filter(|m| **m <= 0.0).for_each(|m| *m = 1.0);

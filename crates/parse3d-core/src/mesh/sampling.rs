@@ -154,12 +154,13 @@ pub fn sample_poisson_disk_with(
     })
 }
 
-/// Neighbour lists in CSR form: per-point offsets (or counts) and `(index, distance)` entries.
-type NeighbourLists = (Vec<usize>, Vec<(u32, f32)>);
+/// Neighbour lists in CSR form: per-point offsets (or counts) and `(index, weight)` entries.
+type NeighbourLists = (Vec<usize>, Vec<(u32, f64)>);
 
-/// Neighbour lists (CSR) of all pairs closer than `radius`, through a dense
-/// uniform grid whose cells are at least `radius` wide.
-fn neighbours(points: &[[f32; 3]], radius: f64) -> NeighbourLists {
+/// Neighbour lists (CSR) of all pairs closer than `radius`, each with its
+/// `weight` of the distance, through a dense uniform grid whose cells are at
+/// least `radius` wide.
+fn neighbours(points: &[[f32; 3]], radius: f64, weight: impl Fn(f32) -> f64 + Sync) -> NeighbourLists {
     let (lo, hi) = crate::geometry::vec3::bounds_f32(points);
     // Cells no smaller than the radius, and no more than ~4 cells per point.
     let vol = (0..3).map(|k| (hi[k] - lo[k]).max(radius)).product::<f64>();
@@ -208,7 +209,7 @@ fn neighbours(points: &[[f32; 3]], radius: f64) -> NeighbourLists {
                             let q = points[j as usize];
                             let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
                             if d2 < r2 {
-                                list.push((j, d2.sqrt()));
+                                list.push((j, weight(d2.sqrt())));
                             }
                         }
                     }
@@ -239,16 +240,14 @@ fn eliminate(points: &[[f32; 3]], n: usize, r_max: f64, r_min: f64) -> Vec<u32> 
         return (0..m as u32).collect();
     }
     let two_r = 2.0 * r_max;
-    let (offsets, nbrs) = neighbours(points, two_r);
     let weight = |d: f32| -> f64 {
         // Weight limiting: distances below 2 r_min (the counterpart of the 2 r_max neighbourhood) all weigh the same.
         let d = (d as f64).max(2.0 * r_min);
         (1.0 - d / two_r).max(0.0).powi(8)
     };
-    let mut w: Vec<f64> = (0..m)
-        .into_par_iter()
-        .map(|i| nbrs[offsets[i]..offsets[i + 1]].iter().map(|&(_, d)| weight(d)).sum())
-        .collect();
+    let (offsets, nbrs) = neighbours(points, two_r, weight);
+    let mut w: Vec<f64> =
+        (0..m).into_par_iter().map(|i| nbrs[offsets[i]..offsets[i + 1]].iter().map(|&(_, wij)| wij).sum()).collect();
     let mut heap = IndexedMaxHeap::new(&w);
     let mut removed = vec![false; m];
     let mut remaining = m;
@@ -256,10 +255,10 @@ fn eliminate(points: &[[f32; 3]], n: usize, r_max: f64, r_min: f64) -> Vec<u32> 
         let Some(i) = heap.pop(&w) else { break };
         removed[i] = true;
         remaining -= 1;
-        for &(j, d) in &nbrs[offsets[i]..offsets[i + 1]] {
+        for &(j, wij) in &nbrs[offsets[i]..offsets[i + 1]] {
             let j = j as usize;
             if !removed[j] {
-                w[j] -= weight(d);
+                w[j] -= wij;
                 heap.decreased(j, &w);
             }
         }
@@ -350,8 +349,11 @@ mod tests {
     }
 
     fn nn_distances(points: &[[f32; 3]]) -> Vec<f32> {
-        let (off, nb) = neighbours(points, 0.1);
-        (0..points.len()).map(|i| nb[off[i]..off[i + 1]].iter().map(|x| x.1).fold(f32::INFINITY, f32::min)).collect()
+        // The identity weight: each entry keeps its distance.
+        let (off, nb) = neighbours(points, 0.1, f64::from);
+        (0..points.len())
+            .map(|i| nb[off[i]..off[i + 1]].iter().map(|x| x.1 as f32).fold(f32::INFINITY, f32::min))
+            .collect()
     }
 
     #[test]

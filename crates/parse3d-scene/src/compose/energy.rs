@@ -14,6 +14,9 @@ use rayon::prelude::*;
 /// The four terms of one pixel: depth, object, region overlap, 3D overlap.
 pub(crate) type Terms = [f32; 4];
 
+/// Sums of the four terms over pixels (or of their changes).
+pub(crate) type TermSums = [f64; 4];
+
 /// Per-pixel constants of the terms.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct TermParams {
@@ -129,14 +132,28 @@ impl<'g> State<'g> {
     /// The change of the weighted sum (not yet divided by the pixel count)
     /// when `flips` (one or two distinct items) are toggled.
     pub fn delta(&self, flips: &[u32], weights: &[f64; 4]) -> f64 {
-        let mut d = 0.0;
+        let d = self.delta_terms(flips);
+        (0..4).map(|t| weights[t] * d[t]).sum()
+    }
+
+    /// The change of each term's sum when `flips` (one or two distinct items) are toggled.
+    pub fn delta_terms(&self, flips: &[u32]) -> TermSums {
+        let mut d = [0.0; 4];
         let mut buf = Vec::new();
         for_union(self.grid, flips, |p, entries| {
-            let new = self.toggled_terms(p, flips, entries, &mut buf);
-            let old = &self.terms[p];
-            for t in 0..4 {
-                d += weights[t] * (f64::from(new[t]) - f64::from(old[t]));
-            }
+            add_change(&mut d, &self.toggled_terms(p, flips, entries, &mut buf), &self.terms[p])
+        });
+        d
+    }
+
+    /// The part of [`State::delta_terms`] of toggling `item` that lies on the pixels `item` shares with
+    /// `other`: after a move of `other`, only that part of `item`'s change can have changed.
+    pub fn delta_on_shared(&self, item: u32, other: u32) -> TermSums {
+        let mut d = [0.0; 4];
+        let mut buf = Vec::new();
+        let (a, b) = (&self.grid.items[item as usize], &self.grid.items[other as usize]);
+        for_shared(a, b, |p, e| {
+            add_change(&mut d, &self.toggled_terms(p, &[item], &[Some(e)], &mut buf), &self.terms[p])
         });
         d
     }
@@ -178,6 +195,14 @@ impl<'g> State<'g> {
     }
 }
 
+/// Adds `new − old`, term by term, to `d`.
+#[inline]
+fn add_change(d: &mut TermSums, new: &Terms, old: &Terms) {
+    for t in 0..4 {
+        d[t] += f64::from(new[t]) - f64::from(old[t]);
+    }
+}
+
 /// Calls `f(p, entries)` once for every pixel `p` touched by any of `flips`
 /// (at most two items), in ascending order, with each item's entry there.
 fn for_union(grid: &Grid, flips: &[u32], mut f: impl FnMut(usize, &[Option<&Entry>])) {
@@ -195,6 +220,54 @@ fn for_union(grid: &Grid, flips: &[u32], mut f: impl FnMut(usize, &[Option<&Entr
         j += usize::from(pb == p);
         f(p as usize, &[ea, eb][..flips.len().min(2)]);
     }
+}
+
+impl Grid {
+    /// The number of grid pixels that items `a` and `b` both touch.
+    pub fn shared_pixels(&self, a: usize, b: usize) -> usize {
+        let mut n = 0;
+        for_shared(&self.items[a], &self.items[b], |_, _| n += 1);
+        n
+    }
+}
+
+/// Calls `f(p, entry of a at p)` for every pixel `p` that the entry lists `a` and `b` (by ascending pixel)
+/// share, in ascending order. It walks the shorter list and gallops through the longer, so it costs about
+/// `min · log(max / min)` steps.
+fn for_shared(a: &[(u32, Entry)], b: &[(u32, Entry)], mut f: impl FnMut(usize, &Entry)) {
+    if a.len() <= b.len() {
+        let mut rest = b;
+        for (p, e) in a {
+            rest = &rest[gallop(rest, *p)..];
+            match rest.first() {
+                Some(x) if x.0 == *p => f(*p as usize, e),
+                Some(_) => {}
+                None => return,
+            }
+        }
+    } else {
+        let mut rest = a;
+        for (p, _) in b {
+            rest = &rest[gallop(rest, *p)..];
+            match rest.first() {
+                Some(x) if x.0 == *p => f(*p as usize, &x.1),
+                Some(_) => {}
+                None => return,
+            }
+        }
+    }
+}
+
+/// The first position of `list` (by ascending pixel) whose pixel is at least `p`, found by doubling steps
+/// from the front and a binary search in the last step.
+fn gallop(list: &[(u32, Entry)], p: u32) -> usize {
+    let mut hi = 1;
+    while hi < list.len() && list[hi - 1].0 < p {
+        hi *= 2;
+    }
+    let lo = hi / 2;
+    let hi = hi.min(list.len());
+    lo + list[lo..hi].partition_point(|x| x.0 < p)
 }
 
 fn sum_terms(terms: &[Terms]) -> [f64; 4] {

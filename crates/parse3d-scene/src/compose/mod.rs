@@ -54,8 +54,11 @@
 //! A move toggles one or two items and is priced by recomputing only the
 //! pixels those items touch, so it costs what its pixels cost; a test checks
 //! that the kept totals equal a full recomputation after random moves.
-//! Prices are cached between moves and recomputed only for candidates that
-//! share a pixel with the last move. Candidates are priced in parallel.
+//! Prices are cached between moves. After a move, the price of each
+//! candidate sharing pixels with it is corrected on those pixels only (their
+//! part after the move less their part before), so a move costs what its own
+//! pixels cost times the candidates over them; a test checks the corrected
+//! prices against fresh ones. Candidates are priced in parallel.
 
 mod energy;
 mod grid;
@@ -233,7 +236,7 @@ pub struct SearchStats {
     pub hill_moves: usize,
     /// Swaps taken.
     pub swap_moves: usize,
-    /// Moves priced.
+    /// Moves priced in full (the corrections of cached prices after a move are not counted).
     pub evaluations: usize,
 }
 

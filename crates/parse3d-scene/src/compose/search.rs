@@ -3,14 +3,17 @@
 //! selected against unselected objects, each followed by hill climbing again.
 //!
 //! A move's price is [`State::delta`], which reads only the pixels it
-//! touches; prices are cached and only those of candidates whose pixel
-//! bounding boxes meet the last applied move's are recomputed (the others
-//! cannot have changed).
+//! touches. The price of toggling each object candidate is cached for the
+//! whole search, term by term (so one cache serves the greedy weights and the
+//! plain ones): after a move of an object, each candidate that shares pixels
+//! with it has its price corrected on those pixels alone (what they add after
+//! the move less what they added before), and the others' prices cannot have
+//! changed. A move of a layout plane touches nearly every pixel, so it sends
+//! every price to be computed afresh.
 
 use rayon::prelude::*;
 
-use super::energy::State;
-use super::grid::ItemEntries;
+use super::energy::{State, TermSums};
 use super::{ComposeParams, SearchStats};
 
 /// Moves must lower the weighted sum by more than this to be taken.
@@ -23,8 +26,9 @@ pub(crate) fn search(state: &mut State<'_>, params: &ComposeParams, plane_dirs: 
     let w = params.weights.as_array();
     let mut greedy = w;
     greedy[0] *= params.greedy_depth_factor;
-    stats.greedy_moves = descend(state, &greedy, true, &mut stats.evaluations);
-    stats.hill_moves = descend(state, &w, false, &mut stats.evaluations);
+    let mut prices = Prices::new(state.grid.n_objects);
+    stats.greedy_moves = descend(state, &mut prices, &greedy, true, &mut stats.evaluations);
+    stats.hill_moves = descend(state, &mut prices, &w, false, &mut stats.evaluations);
     for _ in 0..params.max_swap_rounds {
         let moves = swap_moves(state, plane_dirs);
         stats.evaluations += moves.len();
@@ -32,9 +36,11 @@ pub(crate) fn search(state: &mut State<'_>, params: &ComposeParams, plane_dirs: 
             moves.par_iter().map(|m| (state.delta(m, &w), *m)).min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         match best {
             Some((d, m)) if d < -EPS => {
-                state.apply(&m);
+                for item in m {
+                    prices.apply(state, item as usize);
+                }
                 stats.swap_moves += 1;
-                stats.hill_moves += descend(state, &w, false, &mut stats.evaluations);
+                stats.hill_moves += descend(state, &mut prices, &w, false, &mut stats.evaluations);
             }
             _ => break,
         }
@@ -42,68 +48,98 @@ pub(crate) fn search(state: &mut State<'_>, params: &ComposeParams, plane_dirs: 
     stats
 }
 
+/// The cached price of toggling each object candidate, term by term (unweighted sums over its pixels).
+pub(super) struct Prices {
+    terms: Vec<TermSums>,
+    /// Prices to compute afresh before they are next read.
+    dirty: Vec<bool>,
+}
+
+impl Prices {
+    /// `n` prices, all still to compute.
+    pub fn new(n: usize) -> Self {
+        Self { terms: vec![[0.0; 4]; n], dirty: vec![true; n] }
+    }
+
+    /// Computes the dirty prices afresh (in parallel); returns how many.
+    pub fn refresh(&mut self, state: &State<'_>) -> usize {
+        let todo: Vec<usize> = (0..self.terms.len()).filter(|&i| self.dirty[i]).collect();
+        let fresh: Vec<TermSums> = todo.par_iter().map(|&i| state.delta_terms(&[i as u32])).collect();
+        for (&i, t) in todo.iter().zip(fresh) {
+            self.terms[i] = t;
+            self.dirty[i] = false;
+        }
+        todo.len()
+    }
+
+    /// The weighted price of toggling candidate `i` (after [`Prices::refresh`]).
+    pub fn price(&self, i: usize, weights: &[f64; 4]) -> f64 {
+        (0..4).map(|t| weights[t] * self.terms[i][t]).sum()
+    }
+
+    /// Toggles `item` (an object candidate or a layout plane) in `state` and keeps the prices true. A price
+    /// reads only its candidate's pixels, and the move changes only its own: a neighbour's price changes by
+    /// what its share of the moved pixels costs after the move less what it cost before. The moved item's
+    /// own price is recomputed at the next refresh, and a plane's move sends every price there.
+    pub fn apply(&mut self, state: &mut State<'_>, item: usize) {
+        if item >= self.terms.len() {
+            state.apply(&[item as u32]);
+            self.dirty.fill(true);
+            return;
+        }
+        // A correction evaluates the shared pixels twice (before and after the move), a fresh price every
+        // pixel of the candidate once: each neighbour gets the cheaper.
+        let grid = state.grid;
+        let (shared, fresh): (Vec<usize>, Vec<usize>) = grid.neighbours[item]
+            .par_iter()
+            .map(|&b| b as usize)
+            .filter(|&i| i != item && !self.dirty[i])
+            .partition(|&i| 2 * grid.shared_pixels(i, item) < grid.items[i].len());
+        for i in fresh {
+            self.dirty[i] = true;
+        }
+        let part = |state: &State<'_>, i: usize| state.delta_on_shared(i as u32, item as u32);
+        let before: Vec<TermSums> = shared.par_iter().map(|&i| part(state, i)).collect();
+        state.apply(&[item as u32]);
+        let after: Vec<TermSums> = shared.par_iter().map(|&i| part(state, i)).collect();
+        for ((&i, b), a) in shared.iter().zip(before).zip(after) {
+            for t in 0..4 {
+                self.terms[i][t] += a[t] - b[t];
+            }
+        }
+        self.dirty[item] = true;
+    }
+}
+
 /// Best-first single toggles of object candidates (only additions when
 /// `adds_only`) until none lowers the weighted sum; returns the moves taken.
-fn descend(state: &mut State<'_>, weights: &[f64; 4], adds_only: bool, evaluations: &mut usize) -> usize {
+fn descend(
+    state: &mut State<'_>,
+    prices: &mut Prices,
+    weights: &[f64; 4],
+    adds_only: bool,
+    evaluations: &mut usize,
+) -> usize {
     let n = state.grid.n_objects;
-    let mut price = vec![f64::INFINITY; n];
-    let mut dirty = vec![true; n];
     let mut moves = 0;
     // Every toggle could in principle undo another; the cap keeps a cycle of
     // equal-cost moves from running forever.
     let cap = 4 * n + 4;
     while moves < cap {
-        let todo: Vec<usize> = (0..n).filter(|&i| dirty[i]).collect();
-        *evaluations += todo.len();
-        let fresh: Vec<(usize, f64)> = todo
-            .par_iter()
-            .map(|&i| {
-                let allowed = !(adds_only && state.selected[i]);
-                (i, if allowed { state.delta(&[i as u32], weights) } else { f64::INFINITY })
-            })
-            .collect();
-        for (i, d) in fresh {
-            price[i] = d;
-            dirty[i] = false;
-        }
-        let Some((best, d)) = price.iter().copied().enumerate().min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
-        else {
-            break;
-        };
-        if d >= -EPS {
-            break;
-        }
-        state.apply(&[best as u32]);
-        moves += 1;
-        // A price reads only its candidate's pixels, and the move changed only its own: the prices of the
-        // candidates sharing no pixel with it stand as they were.
-        let moved = &state.grid.items[best];
-        for i in neighbours(state, best) {
-            if !dirty[i] && shares_a_pixel(&state.grid.items[i], moved) {
-                dirty[i] = true;
+        *evaluations += prices.refresh(state);
+        let best = (0..n)
+            .filter(|&i| !(adds_only && state.selected[i]))
+            .map(|i| (i, prices.price(i, weights)))
+            .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+        match best {
+            Some((i, d)) if d < -EPS => {
+                prices.apply(state, i);
+                moves += 1;
             }
+            _ => break,
         }
-        dirty[best] = true;
     }
     moves
-}
-
-/// Whether two items' entry lists (by ascending pixel) have a pixel in common.
-fn shares_a_pixel(a: &ItemEntries, b: &ItemEntries) -> bool {
-    let (mut i, mut j) = (0, 0);
-    while i < a.len() && j < b.len() {
-        match a[i].0.cmp(&b[j].0) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => return true,
-        }
-    }
-    false
-}
-
-/// The object candidates that may share a grid pixel with candidate `item`.
-fn neighbours<'s>(state: &'s State<'_>, item: usize) -> impl Iterator<Item = usize> + 's {
-    state.grid.neighbours[item].iter().map(|&b| b as usize)
 }
 
 /// Every swap: each selected layout plane against the other planes of its

@@ -143,6 +143,45 @@ fn incremental_costs_equal_a_full_recomputation_after_random_moves() {
 }
 
 #[test]
+fn corrected_prices_equal_fresh_ones_after_random_moves() {
+    let scene = scene(11, 160, 120);
+    let layout = layout(&scene);
+    let regs = regions(&scene, 50);
+    let pixels: Vec<Vec<u32>> = regs.iter().map(|(_, p)| p.clone()).collect();
+    let (objects, _) = candidates(&scene, &regs);
+    let input = input(&scene, &layout, &pixels, &objects);
+    let params = ComposeParams { step: 1, ..Default::default() };
+    let (grid, planes, _) = prepare(&input, &params).unwrap();
+    let n = grid.n_objects;
+    assert!(n >= 6, "{n} candidates");
+    let w = [1.0, 0.7, 0.3, 2.0];
+    let mut selected = vec![false; n + planes.len()];
+    selected[n..].iter_mut().step_by(2).for_each(|s| *s = true);
+    let mut state = State::new(&grid, selected, TermParams::new(&params));
+    let mut prices = search::Prices::new(n);
+    assert_eq!(prices.refresh(&state), n);
+    let mut rng = Rng(0x51_7cc1_b727_220a);
+    let (mut shared_moves, mut corrected) = (0, 0);
+    for step in 0..60 {
+        // Mostly objects, now and then a layout plane.
+        let item = if step % 10 == 9 { n + rng.below(planes.len()) } else { rng.below(n) };
+        if item < n {
+            let touched = (0..n).filter(|&i| i != item && state.delta_on_shared(i as u32, item as u32) != [0.0; 4]);
+            shared_moves += usize::from(touched.count() > 0);
+        }
+        prices.apply(&mut state, item);
+        let recomputed = prices.refresh(&state);
+        corrected += n - recomputed;
+        for i in 0..n {
+            let (got, want) = (prices.price(i, &w), state.delta(&[i as u32], &w));
+            assert!((got - want).abs() < 1e-6 * want.abs().max(1.0), "step {step}, candidate {i}: {got} vs {want}");
+        }
+    }
+    assert!(shared_moves > 30, "only {shared_moves} moves shared pixels with another candidate");
+    assert!(corrected > 40 * (n - 1), "only {corrected} prices were corrected rather than recomputed");
+}
+
+#[test]
 fn terms_by_hand() {
     // One pixel: a plane at 4 m, object A at 2..2.5 m, object B at 2.2..3 m.
     let plane = grid::Entry { item: 2, front: 4.0, back: f32::INFINITY, flags: grid::RENDERED | grid::PLANE };

@@ -82,27 +82,79 @@ pub(crate) fn vertices_near(points: &[[f32; 3]], origin: &[f64; 3], h: f64, reac
     keys
 }
 
-impl SparseGrid {
-    #[inline]
-    fn find(&self, key: u64) -> Option<usize> {
-        self.keys.binary_search(&key).ok()
-    }
+/// No vertex: an absent corner in [`SparseGrid::corner_indices`].
+const ABSENT: u32 = u32::MAX;
 
+/// The position in `keys` (sorted) of `key`, searched from position `from` on by doubling steps and then a
+/// binary search, so a key a few rows ahead is found in a few steps over nearby memory.
+#[inline]
+fn gallop(keys: &[u64], from: usize, key: u64) -> Option<usize> {
+    let rest = &keys[from..];
+    let mut hi = 1;
+    while hi < rest.len() && rest[hi - 1] < key {
+        hi *= 2;
+    }
+    let lo = hi / 2;
+    let hi = hi.min(rest.len());
+    let k = lo + rest[lo..hi].partition_point(|&x| x < key);
+    (rest.get(k) == Some(&key)).then_some(from + k)
+}
+
+/// The mesh vertices on the crossed grid edges: per grid vertex, a bit per corner code `1..8` whose edge
+/// the level set crosses, and where that vertex's first crossing sits in the mesh's vertex list.
+struct Crossings {
+    mask: Vec<u8>,
+    start: Vec<u32>,
+}
+
+impl Crossings {
+    /// The mesh vertex on the edge from grid vertex `v` to its corner `code` (which must be crossed).
+    #[inline]
+    fn vertex(&self, v: usize, code: usize) -> Option<u32> {
+        let bit = 1u8 << (code - 1);
+        (self.mask[v] & bit != 0).then(|| self.start[v] + (self.mask[v] & (bit - 1)).count_ones())
+    }
+}
+
+impl SparseGrid {
     #[inline]
     fn position(&self, key: u64) -> [f64; 3] {
         let c = unpack(key);
         [0, 1, 2].map(|d| self.origin[d] + self.h * c[d] as f64)
     }
 
-    /// The point where the value crosses `iso` on the edge from vertex `v` along corner code `dir`, if it does
-    /// and both ends are trusted.
-    fn crossing(&self, v: usize, dir: usize, iso: f32) -> Option<[f32; 3]> {
-        if !self.ok[v] {
+    /// Per vertex, the index of the vertex at each corner code `1..8` of its cube ([`ABSENT`] where there is
+    /// none). The keys run in x fastest, so a +x corner is the next key; the others are galloped to from a
+    /// nearer one.
+    fn corner_indices(&self) -> Vec<[u32; 7]> {
+        let keys = &self.keys;
+        (0..keys.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|v| {
+                let mut c = [ABSENT; 7];
+                let next_x = |i: usize| (keys.get(i + 1) == Some(&(keys[i] + 1))).then_some(i + 1);
+                let y = gallop(keys, v, keys[v] + corner_offset(2));
+                let z = gallop(keys, v, keys[v] + corner_offset(4));
+                let zy = z.and_then(|z| gallop(keys, z, keys[v] + corner_offset(6)));
+                let found = [next_x(v), y, y.and_then(next_x), z, z.and_then(next_x), zy, zy.and_then(next_x)];
+                for (slot, f) in c.iter_mut().zip(found) {
+                    *slot = f.map_or(ABSENT, |i| i as u32);
+                }
+                c
+            })
+            .collect()
+    }
+
+    /// The point where the value crosses `iso` on the edge from vertex `v` to vertex `w`, if it does and both
+    /// ends are trusted.
+    fn crossing(&self, v: usize, w: u32, iso: f32) -> Option<[f32; 3]> {
+        let w = w as usize;
+        if w == ABSENT as usize || !self.ok[v] || !self.ok[w] {
             return None;
         }
-        let w = self.find(self.keys[v] + corner_offset(dir))?;
         let (a, b) = (self.values[v], self.values[w]);
-        if !self.ok[w] || (a < iso) == (b < iso) {
+        if (a < iso) == (b < iso) {
             return None;
         }
         let t = ((iso - a) / (b - a)).clamp(0.0, 1.0) as f64;
@@ -112,22 +164,32 @@ impl SparseGrid {
 
     /// The `iso` level set as a triangle mesh, oriented so normals point toward larger values.
     pub(crate) fn contour(&self, iso: f32) -> TriMesh {
-        // Pass 1: one mesh vertex per crossed edge, identified by `vertex * 7 + (dir − 1)`.
-        let crossings: Vec<(u64, [f32; 3])> = (0..self.keys.len())
+        let corners = self.corner_indices();
+        // Pass 1: one mesh vertex per crossed edge, in the order of (grid vertex, corner code).
+        let crossed = |v: usize, code: usize| self.crossing(v, corners[v][code - 1], iso);
+        let mask: Vec<u8> = (0..self.keys.len())
             .into_par_iter()
-            .with_min_len(512)
-            .flat_map_iter(|v| {
-                (1..8).filter_map(move |dir| self.crossing(v, dir, iso).map(|p| ((v * 7 + dir - 1) as u64, p)))
-            })
+            .with_min_len(1024)
+            .map(|v| (1..8).filter(|&code| crossed(v, code).is_some()).fold(0u8, |m, code| m | 1 << (code - 1)))
             .collect();
-        let edge_ids: Vec<u64> = crossings.iter().map(|c| c.0).collect();
-        let positions: Vec<[f32; 3]> = crossings.into_iter().map(|c| c.1).collect();
+        let mut start = Vec::with_capacity(mask.len());
+        let mut total = 0u32;
+        for m in &mask {
+            start.push(total);
+            total += m.count_ones();
+        }
+        let crossings = Crossings { mask, start };
+        let positions: Vec<[f32; 3]> = (0..self.keys.len())
+            .into_par_iter()
+            .with_min_len(1024)
+            .flat_map_iter(|v| (1..8).filter_map(move |code| crossed(v, code)))
+            .collect();
         // Pass 2: the tetrahedra of every cube whose eight corners are present and trusted.
         let triangles = (0..self.keys.len())
             .into_par_iter()
             .with_min_len(512)
             .fold(Vec::new, |mut out, v| {
-                self.cube_triangles(v, iso, &edge_ids, &positions, &mut out);
+                self.cube_triangles(v, &corners[v], iso, &crossings, &positions, &mut out);
                 out
             })
             .reduce(Vec::new, |mut a, mut b| {
@@ -137,13 +199,24 @@ impl SparseGrid {
         TriMesh { positions, triangles, normals: None, uvs: None }
     }
 
-    fn cube_triangles(&self, v: usize, iso: f32, edge_ids: &[u64], positions: &[[f32; 3]], out: &mut Vec<[u32; 3]>) {
-        let mut idx = [0usize; 8];
-        for (code, slot) in idx.iter_mut().enumerate() {
-            match self.find(self.keys[v] + corner_offset(code)) {
-                Some(i) if self.ok[i] => *slot = i,
-                _ => return,
+    fn cube_triangles(
+        &self,
+        v: usize,
+        corners: &[u32; 7],
+        iso: f32,
+        crossings: &Crossings,
+        positions: &[[f32; 3]],
+        out: &mut Vec<[u32; 3]>,
+    ) {
+        let mut idx = [v; 8];
+        for (slot, &c) in idx[1..].iter_mut().zip(corners) {
+            if c == ABSENT {
+                return;
             }
+            *slot = c as usize;
+        }
+        if idx.iter().any(|&i| !self.ok[i]) {
+            return;
         }
         let val = idx.map(|i| self.values[i]);
         if val.iter().all(|&f| f < iso) || val.iter().all(|&f| f >= iso) {
@@ -152,17 +225,18 @@ impl SparseGrid {
         const PERMS: [[usize; 2]; 6] = [[1, 2], [1, 4], [2, 1], [2, 4], [4, 1], [4, 2]];
         for [a, b] in PERMS {
             let tet = [0, a, a | b, 7];
-            self.tet_triangles(&tet, &idx, &val, iso, edge_ids, positions, out);
+            self.tet_triangles(&tet, &idx, &val, iso, crossings, positions, out);
         }
     }
 
+    #[allow(clippy::too_many_arguments)]
     fn tet_triangles(
         &self,
         tet: &[usize; 4],
         idx: &[usize; 8],
         val: &[f32; 8],
         iso: f32,
-        edge_ids: &[u64],
+        crossings: &Crossings,
         positions: &[[f32; 3]],
         out: &mut Vec<[u32; 3]>,
     ) {
@@ -172,11 +246,11 @@ impl SparseGrid {
             return;
         }
         // The mesh vertex on the tetrahedron edge between corners `i` and `j` (lower corner code first: in a
-        // Kuhn tetrahedron each corner's code is a subset of the next one's).
+        // Kuhn tetrahedron each corner's code is a subset of the next one's, so the edge runs from grid vertex
+        // `idx[lo]` to its corner `hi − lo`).
         let vert = |i: usize, j: usize| -> Option<u32> {
             let (lo, hi) = if tet[i] < tet[j] { (tet[i], tet[j]) } else { (tet[j], tet[i]) };
-            let id = (idx[lo] * 7 + (hi - lo) - 1) as u64;
-            edge_ids.binary_search(&id).ok().map(|k| k as u32)
+            crossings.vertex(idx[lo], hi - lo)
         };
         // Corners by side; the lone corner first when one side has a single corner.
         let mut ins = [0usize; 4];

@@ -11,6 +11,7 @@
 
 use parse3d_core::TriMesh;
 use parse3d_core::geometry::vec3::{cross, dot, sub};
+use rayon::prelude::*;
 
 /// Passes at most (each collapses an independent set of edges; a few suffice in practice).
 const MAX_PASSES: usize = 8;
@@ -94,18 +95,21 @@ fn collapse_pass(mesh: &mut TriMesh, min_length: f32, boundary: &mut [bool], s: 
     let n = mesh.positions.len();
     let inc = Incidence::new(n, &mesh.triangles);
     let min2 = min_length * min_length;
-    let mut short: Vec<(f32, u32, u32)> = Vec::new();
-    for t in &mesh.triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            let d = sub(mesh.positions[a as usize].map(f64::from), mesh.positions[b as usize].map(f64::from));
-            let l2 = dot(d, d) as f32;
-            if l2 < min2 {
-                short.push((l2, a.min(b), a.max(b)));
-            }
-        }
-    }
-    short.sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
+    let positions = &mesh.positions;
+    let mut short: Vec<(f32, u32, u32)> = mesh
+        .triangles
+        .par_iter()
+        .with_min_len(4096)
+        .flat_map_iter(|t| {
+            (0..3).filter_map(move |k| {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                let d = sub(positions[a as usize].map(f64::from), positions[b as usize].map(f64::from));
+                let l2 = dot(d, d) as f32;
+                (l2 < min2).then_some((l2, a.min(b), a.max(b)))
+            })
+        })
+        .collect();
+    short.par_sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then((x.1, x.2).cmp(&(y.1, y.2))));
     short.dedup_by_key(|e| (e.1, e.2));
     // Triangles change in place (`v` becomes `u`), so every incidence list stays right but `u`'s, which
     // lacks `v`'s triangles: the two ends are locked for the rest of the pass, and dead triangles skipped.
@@ -145,9 +149,11 @@ fn collapse_pass(mesh: &mut TriMesh, min_length: f32, boundary: &mut [bool], s: 
 
 /// Whether each vertex lies on an edge that only one triangle has.
 fn boundary_vertices(n: usize, tris: &[[u32; 3]]) -> Vec<bool> {
-    let mut edges: Vec<(u32, u32)> =
-        tris.iter().flat_map(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3])))).collect();
-    edges.sort_unstable();
+    let mut edges: Vec<(u32, u32)> = tris
+        .par_iter()
+        .flat_map_iter(|t| (0..3).map(move |k| (t[k].min(t[(k + 1) % 3]), t[k].max(t[(k + 1) % 3]))))
+        .collect();
+    edges.par_sort_unstable();
     let mut out = vec![false; n];
     let mut i = 0;
     while i < edges.len() {

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use crate::grid::{pack, unpack};
 
 /// Grid cells per block side: the vertices of a block share one tree query.
-const BLOCK: i64 = 2;
+const BLOCK: i64 = 3;
 /// Samples summed side by side.
 const LANES: usize = 4;
 

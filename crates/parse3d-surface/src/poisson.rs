@@ -13,7 +13,7 @@
 use rayon::prelude::*;
 
 use crate::grid::{SparseGrid, pack, unpack, vertices_near};
-use crate::sparse::{column_norms, pcg};
+use crate::sparse::{Rhs, column_norms, pcg};
 use crate::{OrientedPoints, SurfaceError};
 use parse3d_core::TriMesh;
 
@@ -205,7 +205,8 @@ fn solve_level(samples: &OrientedPoints, level: &Level, params: &PoissonParams, 
             }
         });
     };
-    pcg(apply, &diag, &b, x, &column_norms(&b), params.tolerance, params.max_cg_iterations);
+    let rhs = Rhs { b: &b, reference: column_norms(&b), tol: params.tolerance, max_iter: params.max_cg_iterations };
+    pcg(apply, &diag, &rhs, x);
 }
 
 /// The trilinear interpolation of the coarse solution at the fine level's vertices (twice as many cells).

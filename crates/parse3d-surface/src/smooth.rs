@@ -12,7 +12,7 @@ use parse3d_core::geometry::vec3::{cross, dist, dot, norm, sub};
 use rayon::prelude::*;
 
 use crate::SurfaceError;
-use crate::sparse::{Csr, column_norms};
+use crate::sparse::{Csr, Rhs, column_norms};
 
 /// Parameters of [`smooth_mesh`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,7 +84,8 @@ pub fn smooth_mesh(mesh: &TriMesh, params: &SmoothParams) -> Result<TriMesh, Sur
             // `K X = 0`: the mesh is at rest under the flow, and every step would leave it there.
             break;
         }
-        let s = system.stiffness.solve(&b, &mut delta, &reference, params.tolerance, params.max_cg_iterations);
+        let rhs = Rhs { b: &b, reference, tol: params.tolerance, max_iter: params.max_cg_iterations };
+        let s = system.stiffness.solve(&rhs, &mut delta);
         if s.residual > 100.0 * params.tolerance {
             return Err(SurfaceError::NotConverged {
                 what: "curvature-flow step".into(),

@@ -113,42 +113,37 @@ impl Csr {
     }
 }
 
+/// What a solve is asked: the right side `b`, and when to stop (every column's residual norm below `tol`
+/// times that column's `reference`, usually [`column_norms`] of `b`, or `max_iter` iterations).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rhs<'a, const N: usize> {
+    pub b: &'a [[f64; N]],
+    pub reference: [f64; N],
+    pub tol: f64,
+    pub max_iter: usize,
+}
+
 impl Csr {
     /// [`pcg`] on this matrix with its own diagonal as the preconditioner, compiled for the baseline CPU and,
     /// where the CPU has it, for AVX2, with bit-identical results (no fused multiply-adds either way). With
     /// `N` = 4 each row's columns fill one AVX register.
-    pub fn solve<const N: usize>(
-        &self,
-        b: &[[f64; N]],
-        x: &mut [[f64; N]],
-        reference: &[f64; N],
-        tol: f64,
-        max_iter: usize,
-    ) -> Solve {
+    pub fn solve<const N: usize>(&self, rhs: &Rhs<'_, N>, x: &mut [[f64; N]]) -> Solve {
         let diag = self.diagonal();
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: `solve_avx2` only needs the CPU to have AVX2, checked just above.
             #[allow(unsafe_code)]
-            return unsafe { solve_avx2(self, &diag, b, x, reference, tol, max_iter) };
+            return unsafe { solve_avx2(self, &diag, rhs, x) };
         }
-        pcg(|u, v| self.mul(u, v), &diag, b, x, reference, tol, max_iter)
+        pcg(|u, v| self.mul(u, v), &diag, rhs, x)
     }
 }
 
 /// [`Csr::solve`] compiled for CPUs with AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn solve_avx2<const N: usize>(
-    a: &Csr,
-    diag: &[f64],
-    b: &[[f64; N]],
-    x: &mut [[f64; N]],
-    reference: &[f64; N],
-    tol: f64,
-    max_iter: usize,
-) -> Solve {
-    pcg(|u, v| a.mul(u, v), diag, b, x, reference, tol, max_iter)
+fn solve_avx2<const N: usize>(a: &Csr, diag: &[f64], rhs: &Rhs<'_, N>, x: &mut [[f64; N]]) -> Solve {
+    pcg(|u, v| a.mul(u, v), diag, rhs, x)
 }
 
 /// Systems with fewer rows than this are solved on the calling thread: a vector pass over them takes a few
@@ -263,21 +258,17 @@ fn next_direction<const N: usize>(par: bool, beta: &[f64; N], p: &mut [[f64; N]]
 }
 
 /// Solves `A x = b` (symmetric positive definite `A`, given as `apply(x, y)`: `y = A x`, and its diagonal)
-/// by conjugate gradients with a Jacobi preconditioner, from the initial `x`, until every column's residual
-/// norm is below `tol` times that column's `reference` (usually [`column_norms`] of `b`) or `max_iter`
-/// iterations ran. Systems of fewer than [`PARALLEL_ROWS`] rows run
-/// on the calling thread. Each iteration is the product and three passes over the vectors (`pᵀAp`; the
+/// by conjugate gradients with a Jacobi preconditioner, from the initial `x`, until `rhs` says to stop
+/// ([`Rhs`]). Systems of fewer than [`PARALLEL_ROWS`] rows run on the calling thread. Each iteration is the product and three passes over the vectors (`pᵀAp`; the
 /// updates of `x` and `r` with both of `r`'s dot products; the new direction); `z = M⁻¹ r` is never stored.
 #[inline(always)]
 pub(crate) fn pcg<const N: usize>(
     apply: impl Fn(&[[f64; N]], &mut [[f64; N]]),
     diag: &[f64],
-    b: &[[f64; N]],
+    rhs: &Rhs<'_, N>,
     x: &mut [[f64; N]],
-    reference: &[f64; N],
-    tol: f64,
-    max_iter: usize,
 ) -> Solve {
+    let Rhs { b, reference, tol, max_iter } = *rhs;
     let n = b.len();
     let par = n >= PARALLEL_ROWS;
     let inv: Vec<f64> = diag.iter().map(|&d| if d > 0.0 { 1.0 / d } else { 1.0 }).collect();

@@ -103,9 +103,10 @@ fn composition_picks_the_true_models_of_synthetic_scenes() {
     assert!(wrong * 10 <= regions_seen, "{wrong} wrong candidates chosen of {regions_seen} regions");
 }
 
-#[test]
-fn incremental_costs_equal_a_full_recomputation_after_random_moves() {
-    let scene = scene(7, 160, 120);
+/// The grid of every pixel of a 160x120 synthetic scene, its layout plane count and the parameters: at least
+/// 6 object candidates (the true ones and others moved and turned).
+fn full_resolution_grid(seed: u64) -> (grid::Grid, usize, ComposeParams) {
+    let scene = scene(seed, 160, 120);
     let layout = layout(&scene);
     let regs = regions(&scene, 50);
     let pixels: Vec<Vec<u32>> = regs.iter().map(|(_, p)| p.clone()).collect();
@@ -114,7 +115,13 @@ fn incremental_costs_equal_a_full_recomputation_after_random_moves() {
     let input = input(&scene, &layout, &pixels, &objects);
     let params = ComposeParams { step: 1, ..Default::default() };
     let (grid, planes, _) = prepare(&input, &params).unwrap();
-    let items = grid.n_objects + planes.len();
+    (grid, planes.len(), params)
+}
+
+#[test]
+fn incremental_costs_equal_a_full_recomputation_after_random_moves() {
+    let (grid, planes, params) = full_resolution_grid(7);
+    let items = grid.n_objects + planes;
     let w = [1.0, 0.7, 0.3, 2.0];
     let mut state = State::new(&grid, vec![false; items], TermParams::new(&params));
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
@@ -144,18 +151,10 @@ fn incremental_costs_equal_a_full_recomputation_after_random_moves() {
 
 #[test]
 fn corrected_prices_equal_fresh_ones_after_random_moves() {
-    let scene = scene(11, 160, 120);
-    let layout = layout(&scene);
-    let regs = regions(&scene, 50);
-    let pixels: Vec<Vec<u32>> = regs.iter().map(|(_, p)| p.clone()).collect();
-    let (objects, _) = candidates(&scene, &regs);
-    let input = input(&scene, &layout, &pixels, &objects);
-    let params = ComposeParams { step: 1, ..Default::default() };
-    let (grid, planes, _) = prepare(&input, &params).unwrap();
+    let (grid, planes, params) = full_resolution_grid(11);
     let n = grid.n_objects;
-    assert!(n >= 6, "{n} candidates");
     let w = [1.0, 0.7, 0.3, 2.0];
-    let mut selected = vec![false; n + planes.len()];
+    let mut selected = vec![false; n + planes];
     selected[n..].iter_mut().step_by(2).for_each(|s| *s = true);
     let mut state = State::new(&grid, selected, TermParams::new(&params));
     let mut prices = search::Prices::new(n);
@@ -164,7 +163,7 @@ fn corrected_prices_equal_fresh_ones_after_random_moves() {
     let (mut shared_moves, mut corrected) = (0, 0);
     for step in 0..60 {
         // Mostly objects, now and then a layout plane.
-        let item = if step % 10 == 9 { n + rng.below(planes.len()) } else { rng.below(n) };
+        let item = if step % 10 == 9 { n + rng.below(planes) } else { rng.below(n) };
         if item < n {
             let touched = (0..n).filter(|&i| i != item && state.delta_on_shared(i as u32, item as u32) != [0.0; 4]);
             shared_moves += usize::from(touched.count() > 0);

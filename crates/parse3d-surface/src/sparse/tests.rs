@@ -46,7 +46,8 @@ fn conjugate_gradients_solve_two_columns_to_the_tolerance() {
         let mut b = vec![[0.0; 2]; n];
         a.mul(&truth, &mut b);
         let mut x = vec![[0.0; 2]; n];
-        let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &b, &mut x, &column_norms(&b), 1e-10, 10 * n);
+        let rhs = Rhs { b: &b, reference: column_norms(&b), tol: 1e-10, max_iter: 10 * n };
+        let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &rhs, &mut x);
         assert!(s.residual <= 1e-10, "n {n}: residual {}", s.residual);
         let err = x.iter().zip(&truth).map(|(u, v)| (u[0] - v[0]).abs().max((u[1] - v[1]).abs())).fold(0.0, f64::max);
         assert!(err < 1e-6, "n {n}: error {err}");
@@ -60,9 +61,10 @@ fn the_cpu_specific_solve_matches_the_portable_one_bit_for_bit() {
     let b: Vec<[f64; 4]> = (0..n).map(|i| [(i as f64 * 0.37).sin(), (i as f64).sqrt(), 1.0, 0.0]).collect();
     let reference = column_norms(&b);
     let mut portable = vec![[0.0; 4]; n];
-    let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &b, &mut portable, &reference, 1e-8, 1000);
+    let rhs = Rhs { b: &b, reference, tol: 1e-8, max_iter: 1000 };
+    let s = pcg(|u, v| a.mul(u, v), &a.diagonal(), &rhs, &mut portable);
     let mut dispatched = vec![[0.0; 4]; n];
-    let t = a.solve(&b, &mut dispatched, &reference, 1e-8, 1000);
+    let t = a.solve(&rhs, &mut dispatched);
     assert!(s.residual <= 1e-8 && s.iterations == t.iterations);
     let bits = |x: &[[f64; 4]]| x.iter().flat_map(|r| r.map(f64::to_bits)).collect::<Vec<_>>();
     assert_eq!(bits(&portable), bits(&dispatched));

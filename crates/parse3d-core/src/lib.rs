@@ -15,6 +15,7 @@ pub mod mesh;
 pub mod npy;
 pub mod pairing;
 pub mod polygon;
+pub mod sorted;
 pub mod testdata;
 
 pub use camera::{DEFAULT_CAMERA_HEIGHT_M, Pinhole, equirect};

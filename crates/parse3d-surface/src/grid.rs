@@ -7,6 +7,7 @@
 //! Cubes with a missing or unconfident corner are skipped, which leaves the surface open there.
 
 use parse3d_core::TriMesh;
+use parse3d_core::sorted::gallop;
 use rayon::prelude::*;
 
 /// Bits per packed coordinate.
@@ -85,19 +86,12 @@ pub(crate) fn vertices_near(points: &[[f32; 3]], origin: &[f64; 3], h: f64, reac
 /// No vertex: an absent corner in [`SparseGrid::corner_indices`].
 const ABSENT: u32 = u32::MAX;
 
-/// The position in `keys` (sorted) of `key`, searched from position `from` on by doubling steps and then a
-/// binary search, so a key a few rows ahead is found in a few steps over nearby memory.
+/// The position in `keys` (sorted) of `key`, searched from position `from` on by galloping, so a key a few
+/// rows ahead is found in a few steps over nearby memory.
 #[inline]
-fn gallop(keys: &[u64], from: usize, key: u64) -> Option<usize> {
-    let rest = &keys[from..];
-    let mut hi = 1;
-    while hi < rest.len() && rest[hi - 1] < key {
-        hi *= 2;
-    }
-    let lo = hi / 2;
-    let hi = hi.min(rest.len());
-    let k = lo + rest[lo..hi].partition_point(|&x| x < key);
-    (rest.get(k) == Some(&key)).then_some(from + k)
+fn find_from(keys: &[u64], from: usize, key: u64) -> Option<usize> {
+    let k = from + gallop(&keys[from..], |&x| x < key);
+    (keys.get(k) == Some(&key)).then_some(k)
 }
 
 /// The mesh vertices on the crossed grid edges: per grid vertex, a bit per corner code `1..8` whose edge
@@ -134,9 +128,9 @@ impl SparseGrid {
             .map(|v| {
                 let mut c = [ABSENT; 7];
                 let next_x = |i: usize| (keys.get(i + 1) == Some(&(keys[i] + 1))).then_some(i + 1);
-                let y = gallop(keys, v, keys[v] + corner_offset(2));
-                let z = gallop(keys, v, keys[v] + corner_offset(4));
-                let zy = z.and_then(|z| gallop(keys, z, keys[v] + corner_offset(6)));
+                let y = find_from(keys, v, keys[v] + corner_offset(2));
+                let z = find_from(keys, v, keys[v] + corner_offset(4));
+                let zy = z.and_then(|z| find_from(keys, z, keys[v] + corner_offset(6)));
                 let found = [next_x(v), y, y.and_then(next_x), z, z.and_then(next_x), zy, zy.and_then(next_x)];
                 for (slot, f) in c.iter_mut().zip(found) {
                     *slot = f.map_or(ABSENT, |i| i as u32);

@@ -9,6 +9,7 @@
 
 use super::grid::{Entry, Grid, IN_REGION, PLANE, RENDERED};
 use super::{ComposeParams, EnergyTerms};
+use parse3d_core::sorted::gallop;
 use rayon::prelude::*;
 
 /// The four terms of one pixel: depth, object, region overlap, 3D overlap.
@@ -235,39 +236,16 @@ impl Grid {
 /// share, in ascending order. It walks the shorter list and gallops through the longer, so it costs about
 /// `min · log(max / min)` steps.
 fn for_shared(a: &[(u32, Entry)], b: &[(u32, Entry)], mut f: impl FnMut(usize, &Entry)) {
-    if a.len() <= b.len() {
-        let mut rest = b;
-        for (p, e) in a {
-            rest = &rest[gallop(rest, *p)..];
-            match rest.first() {
-                Some(x) if x.0 == *p => f(*p as usize, e),
-                Some(_) => {}
-                None => return,
-            }
-        }
-    } else {
-        let mut rest = a;
-        for (p, _) in b {
-            rest = &rest[gallop(rest, *p)..];
-            match rest.first() {
-                Some(x) if x.0 == *p => f(*p as usize, &x.1),
-                Some(_) => {}
-                None => return,
-            }
+    let a_shorter = a.len() <= b.len();
+    let (short, mut long) = if a_shorter { (a, b) } else { (b, a) };
+    for (p, e) in short {
+        long = &long[gallop(long, |x| x.0 < *p)..];
+        match long.first() {
+            Some(x) if x.0 == *p => f(*p as usize, if a_shorter { e } else { &x.1 }),
+            Some(_) => {}
+            None => return,
         }
     }
-}
-
-/// The first position of `list` (by ascending pixel) whose pixel is at least `p`, found by doubling steps
-/// from the front and a binary search in the last step.
-fn gallop(list: &[(u32, Entry)], p: u32) -> usize {
-    let mut hi = 1;
-    while hi < list.len() && list[hi - 1].0 < p {
-        hi *= 2;
-    }
-    let lo = hi / 2;
-    let hi = hi.min(list.len());
-    lo + list[lo..hi].partition_point(|x| x.0 < p)
 }
 
 fn sum_terms(terms: &[Terms]) -> [f64; 4] {

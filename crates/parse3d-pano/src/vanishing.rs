@@ -401,14 +401,17 @@ mod tests {
             }
         }
         for _ in 0..clutter {
-            let a = [rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)];
-            // Short arcs in random directions, as long as the true ones.
-            let b = [
-                a[0] + rng.random_range(-0.1..0.1),
-                a[1] + rng.random_range(-0.1..0.1),
-                a[2] + rng.random_range(-0.1..0.1),
-            ];
-            out.extend(LineSegment::from_rays(a, b));
+            // Arcs in random directions, about as long as the true ones: a
+            // step of at most 0.1 seen from 1 away spans ≤ ~10°.
+            // (From near the origin the same step would span a long arc,
+            // weighted far above every true segment.)
+            let mut a: Vector3<f64> =
+                Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            let step =
+                Vector3::new(rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1), rng.random_range(-0.1..0.1));
+            a /= a.norm().max(1e-9);
+            let b = a + step;
+            out.extend(LineSegment::from_rays(a.into(), b.into()));
         }
         out
     }

@@ -254,7 +254,19 @@ impl Pairing {
             return Err(());
         }
         let mut best = (u32::MAX, f32::INFINITY);
-        for &slot in &self.kept.slots[..self.kept.len] {
+        // The first kept point was the nearest at the anchor, and every other kept point was at least the
+        // second distance from it, so is now at least that less `delta`: when the first is nearer than this,
+        // it is the nearest kept point, without looking at the others.
+        if self.kept.len >= 2
+            && let Some((t, _)) = tree.at_slot(self.kept.slots[0])
+        {
+            let d2 = dist2(q, &t);
+            if d2.sqrt() * (1.0 + MARGIN) < self.kept.d2[1].sqrt() - delta {
+                best = (self.kept.slots[0], d2);
+            }
+        }
+        let kept = if best.0 == u32::MAX { &self.kept.slots[..self.kept.len] } else { &[] };
+        for &slot in kept {
             if let Some((t, _)) = tree.at_slot(slot) {
                 let d2 = dist2(q, &t);
                 if d2 < best.1 {

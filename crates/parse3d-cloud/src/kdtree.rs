@@ -36,6 +36,10 @@ pub struct KdTree {
     axes: Vec<u8>,
     /// Split value of each inner node.
     splits: Vec<f32>,
+    /// The points' coordinates by axis, in tree order, each followed by
+    /// [`LEAF_SIZE`] infinite entries: a leaf's squared distances are computed
+    /// [`LEAF_SIZE`] at a time, side by side, past its end if it is short.
+    by_axis: [Vec<f32>; 3],
 }
 
 /// The result of a batched k-nearest-neighbour query: `k` neighbours per
@@ -230,8 +234,14 @@ impl KdTree {
             axes[node] = axis;
             values[node] = value;
         }
-        let tree_points = ids.iter().map(|&i| points[i as usize]).collect();
-        Ok(Self { points: tree_points, ids, axes, splits: values })
+        let tree_points: Vec<[f32; 3]> = ids.iter().map(|&i| points[i as usize]).collect();
+        let by_axis = std::array::from_fn(|a| {
+            let mut v: Vec<f32> = Vec::with_capacity(tree_points.len() + LEAF_SIZE);
+            v.extend(tree_points.iter().map(|p| p[a]));
+            v.extend([f32::INFINITY; LEAF_SIZE]);
+            v
+        });
+        Ok(Self { points: tree_points, ids, axes, splits: values, by_axis })
     }
 
     /// Number of points in the tree.
@@ -300,31 +310,64 @@ impl KdTree {
         Some((*self.points.get(slot as usize)?, self.ids[slot as usize]))
     }
 
+    /// Descends to `q`'s leaf, then visits the far side of each split only when the split plane is nearer than
+    /// the bound of `found`, in the order a depth-first recursion would (an explicit stack of the far sides,
+    /// each with its plane's squared distance, tested when it is taken). (Pruning by the cell's full distance,
+    /// Arya and Mount's incremental distance, was measured: it visits fewer nodes but costs more per node, and
+    /// was 5-30 % slower here on real and synthetic clouds.)
     fn search_from_root<C: Found>(&self, q: &[f32; 3], found: &mut C) {
-        self.search(0, 0, self.points.len(), q, found);
+        // Far sides waiting: (node, start, end, squared plane distance). A balanced tree of at most
+        // `u32::MAX` points is at most 32 levels deep.
+        let mut stack = [(0u32, 0u32, 0u32, 0f32); 33];
+        let mut depth = 0;
+        let (mut node, mut start, mut end) = (0usize, 0usize, self.points.len());
+        loop {
+            while end - start > LEAF_SIZE {
+                let mid = start + (end - start) / 2;
+                let diff = q[self.axes[node] as usize] - self.splits[node];
+                let far = if diff < 0.0 {
+                    let far = (2 * node + 2, mid, end);
+                    (node, end) = (2 * node + 1, mid);
+                    far
+                } else {
+                    let far = (2 * node + 1, start, mid);
+                    (node, start) = (2 * node + 2, mid);
+                    far
+                };
+                stack[depth] = (far.0 as u32, far.1 as u32, far.2 as u32, diff * diff);
+                depth += 1;
+            }
+            self.scan_leaf(start, end, q, found);
+            loop {
+                if depth == 0 {
+                    return;
+                }
+                depth -= 1;
+                let (n, s, e, d2) = stack[depth];
+                if d2 < found.bound() {
+                    (node, start, end) = (n as usize, s as usize, e as usize);
+                    break;
+                }
+            }
+        }
     }
 
-    /// Descends to `q`'s leaf, then visits the far side of each split only when the split plane is nearer than
-    /// the bound of `found`. (Pruning by the cell's full distance, Arya and Mount's incremental distance, was
-    /// measured: it visits fewer nodes but costs more per node, and was 5-30 % slower here on real and synthetic
-    /// clouds.)
-    fn search<C: Found>(&self, node: usize, start: usize, end: usize, q: &[f32; 3], found: &mut C) {
-        if end - start <= LEAF_SIZE {
-            for j in start..end {
-                found.offer(dist2(&self.points[j], q), j as u32);
-            }
-            return;
+    /// Offers the points of the leaf `start..end` (at most [`LEAF_SIZE`]) to `found`, in order. The squared
+    /// distances are those of [`dist2`], bit for bit.
+    #[inline(always)]
+    fn scan_leaf<C: Found>(&self, start: usize, end: usize, q: &[f32; 3], found: &mut C) {
+        let [xs, ys, zs] = &self.by_axis;
+        let (xs, ys, zs) =
+            (&xs[start..start + LEAF_SIZE], &ys[start..start + LEAF_SIZE], &zs[start..start + LEAF_SIZE]);
+        let mut d2 = [0f32; LEAF_SIZE];
+        for j in 0..LEAF_SIZE {
+            let d = [xs[j] - q[0], ys[j] - q[1], zs[j] - q[2]];
+            d2[j] = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
         }
-        let mid = start + (end - start) / 2;
-        let diff = q[self.axes[node] as usize] - self.splits[node];
-        let (near, far, near_range, far_range) = if diff < 0.0 {
-            (2 * node + 1, 2 * node + 2, (start, mid), (mid, end))
-        } else {
-            (2 * node + 2, 2 * node + 1, (mid, end), (start, mid))
-        };
-        self.search(near, near_range.0, near_range.1, q, found);
-        if diff * diff < found.bound() {
-            self.search(far, far_range.0, far_range.1, q, found);
+        for (j, &d) in d2[..end - start].iter().enumerate() {
+            if d < found.bound() {
+                found.offer(d, (start + j) as u32);
+            }
         }
     }
 

@@ -115,12 +115,14 @@ impl AlignParams {
         if !(self.polish_min_step_m.is_finite()
             && self.polish_min_step_m > 0.0
             && self.polish_step_m.is_finite()
-            && self.polish_step_m >= self.polish_min_step_m)
+            && self.polish_step_m >= self.polish_min_step_m
+            && self.polish_step_m <= self.polish_min_step_m * MAX_POLISH_RATIO)
         {
             return Err(SceneError::invalid(
                 "polish steps",
                 format!(
-                    "expected 0 < polish_min_step_m <= polish_step_m, finite, found {} and {}",
+                    "expected 0 < polish_min_step_m <= polish_step_m <= {MAX_POLISH_RATIO} polish_min_step_m, \
+                     finite, found {} and {}",
                     self.polish_min_step_m, self.polish_step_m
                 ),
             ));
@@ -440,6 +442,11 @@ fn refine(
 /// [`AlignParams::polish_step_m`] down to [`AlignParams::polish_min_step_m`].
 /// ICP matches the seen points to the nearest region points, which a wrong
 /// start or occluded parts mislead; the cost, which ICP does not see, decides here.
+///
+/// Every position tried lies on the lattice of the last step around the start,
+/// and one tried before is not rendered again: its cost was no lower than the
+/// pose's then, and the pose's cost only falls, so it cannot be taken (a move
+/// forward followed by the move back, most often).
 fn polish(
     region: &Region,
     entry: &ModelEntry,
@@ -448,15 +455,29 @@ fn polish(
     params: &AlignParams,
     scratch: &mut DepthScratch,
 ) -> Result<(), SceneError> {
-    let mut step = params.polish_step_m;
-    while step >= params.polish_min_step_m * (1.0 - 1e-9) {
+    let mut steps = 1;
+    while params.polish_step_m * 0.5f64.powi(steps) >= params.polish_min_step_m * (1.0 - 1e-9) {
+        steps += 1;
+    }
+    let unit = params.polish_step_m * 0.5f64.powi(steps - 1);
+    let origin = pose.at;
+    let mut here = [0i64; 2];
+    let mut tried = vec![here];
+    for k in 0..steps {
+        let step = 1i64 << (steps - 1 - k);
         for _ in 0..POLISH_ROUNDS {
             let mut moved = false;
-            for d in [[step, 0.0], [-step, 0.0], [0.0, step], [0.0, -step]] {
-                let at = [pose.at[0] + d[0], pose.at[1] + d[1]];
+            for d in [[step, 0], [-step, 0], [0, step], [0, -step]] {
+                let key = [here[0] + d[0], here[1] + d[1]];
+                if tried.contains(&key) {
+                    continue;
+                }
+                tried.push(key);
+                let at = [origin[0] + key[0] as f64 * unit, origin[1] + key[1] as f64 * unit];
                 let c =
                     region.render_pose(mesh, &place(entry, pose.yaw, pose.scale, at), &params.cost, FULL, scratch)?;
                 if c.cost.total < pose.cost.total {
+                    here = key;
                     pose.at = at;
                     pose.cost = c.cost;
                     moved = true;
@@ -466,10 +487,13 @@ fn polish(
                 break;
             }
         }
-        step *= 0.5;
     }
     Ok(())
 }
+
+/// The largest ratio of [`AlignParams::polish_step_m`] to
+/// [`AlignParams::polish_min_step_m`]: twenty halvings.
+const MAX_POLISH_RATIO: f64 = 1_048_576.0;
 
 /// The mesh of `entry` and the faces alignment renders of it: the front ones
 /// of a closed, outward-wound mesh ([`ModelEntry::closed`]).

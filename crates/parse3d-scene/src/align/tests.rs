@@ -311,6 +311,8 @@ fn bad_input_is_a_typed_error() {
     assert!(align_region(&region, &index, &[0], &bad).unwrap_err().to_string().contains("yaws"));
     let bad = AlignParams { screen_models: 0, ..Default::default() };
     assert!(align_region(&region, &index, &[0], &bad).unwrap_err().to_string().contains("screen_models"));
+    let bad = AlignParams { polish_step_m: 1.0, polish_min_step_m: 1e-7, ..Default::default() };
+    assert!(align_region(&region, &index, &[0], &bad).unwrap_err().to_string().contains("polish"));
     let bad = CropParams { screen_side_px: 0, ..crop };
     assert!(Region::new(&depth, &view, &mask, &bad).unwrap_err().to_string().contains("screen_side_px"));
     let flat = Matrix4::new_nonuniform_scaling(&nalgebra::Vector3::new(1.0, 0.0, 1.0));

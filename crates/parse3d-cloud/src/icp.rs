@@ -38,6 +38,8 @@
 
 use std::str::FromStr;
 
+use std::marker::PhantomData;
+
 use nalgebra::{Matrix3, Matrix4, Matrix6, Rotation3, Vector3, Vector6};
 use parse3d_core::geometry::transform::{rigid, transform_point_f32};
 use rayon::prelude::*;
@@ -155,9 +157,11 @@ pub struct IcpResult {
 /// point-to-plane, their normals. Build it once to align many sources.
 #[derive(Debug, Clone)]
 pub struct IcpTarget<'a> {
-    points: &'a [[f32; 3]],
     tree: KdTree,
+    /// The normals in the tree's order ([`KdTree::ids_in_tree_order`]), as its points are: a pair's target
+    /// point and normal are read at its tree slot, with no look-up of the input index.
     normals: Option<Vec<[f32; 3]>>,
+    points: PhantomData<&'a [[f32; 3]]>,
 }
 
 /// Sums over the correspondences of one iteration, all in `f64`.
@@ -303,7 +307,7 @@ impl<'a> IcpTarget<'a> {
     /// coordinate (drop such points first).
     pub fn new(points: &'a [[f32; 3]]) -> Result<Self, CloudError> {
         check_cloud("icp target (dst)", points, 1)?;
-        Ok(Self { points, tree: KdTree::new(points)?, normals: None })
+        Ok(Self { tree: KdTree::new(points)?, normals: None, points: PhantomData })
     }
 
     /// A target with the given unit normals (one per point), for point-to-plane ICP.
@@ -322,7 +326,7 @@ impl<'a> IcpTarget<'a> {
         }
         check_cloud("icp target normals", &normals, 0)?;
         let mut t = Self::new(points)?;
-        t.normals = Some(normals);
+        t.normals = Some(t.in_tree_order(&normals));
         Ok(t)
     }
 
@@ -333,8 +337,14 @@ impl<'a> IcpTarget<'a> {
     /// than 3 points, or `k` out of range).
     pub fn with_estimated_normals(points: &'a [[f32; 3]], params: &NormalParams) -> Result<Self, CloudError> {
         let mut t = Self::new(points)?;
-        t.normals = Some(estimate_normals_with_tree(points, &t.tree, params)?.normals);
+        let normals = estimate_normals_with_tree(points, &t.tree, params)?.normals;
+        t.normals = Some(t.in_tree_order(&normals));
         Ok(t)
+    }
+
+    /// Per-point values (in input order) put in the tree's order.
+    fn in_tree_order(&self, values: &[[f32; 3]]) -> Vec<[f32; 3]> {
+        self.tree.ids_in_tree_order().iter().map(|&i| values[i as usize]).collect()
     }
 
     /// Whether this target carries normals (needed for point-to-plane).
@@ -386,15 +396,14 @@ impl<'a> IcpTarget<'a> {
             }
         };
         let Some((slot, d2)) = found else { return };
-        let Some((_, j)) = self.tree.at_slot(slot) else { return };
-        let t = self.points[j as usize];
+        let Some(&t) = self.tree.points_in_tree_order().get(slot as usize) else { return };
         acc.count += 1;
         acc.sq_err += d2 as f64;
         let qs = [q[0] as f64, q[1] as f64, q[2] as f64];
         let ts = [t[0] as f64, t[1] as f64, t[2] as f64];
         match (mode, self.normals.as_deref()) {
             (IcpMode::PointToPlane, Some(nr)) => {
-                let n = &nr[j as usize];
+                let n = &nr[slot as usize];
                 let n = [n[0] as f64, n[1] as f64, n[2] as f64];
                 let c = [qs[1] * n[2] - qs[2] * n[1], qs[2] * n[0] - qs[0] * n[2], qs[0] * n[1] - qs[1] * n[0]];
                 let a = [c[0], c[1], c[2], n[0], n[1], n[2]];

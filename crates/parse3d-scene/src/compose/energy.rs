@@ -1,13 +1,16 @@
 //! The per-pixel terms of Eq. 4.5 and the incremental state of a selection.
 //!
 //! Each grid pixel keeps the entries of the selected items that touch it
-//! (a few: the layout planes it faces and the objects over it) and its four
-//! terms. A move (one or two items toggled) is priced by walking the pixels
-//! of its items and recomputing each from the kept entries with the toggled
-//! ones added or taken out, so its price grows with its items' pixels, not
-//! with the number of candidates.
+//! (a few: the layout planes it faces and the objects over it), the nearest
+//! selected plane's depth, and its four terms. A move (one or two items
+//! toggled) is priced by walking the pixels of its items and recomputing each
+//! from the kept entries with the toggled ones added or taken out, so its
+//! price grows with its items' pixels, not with the number of candidates.
+//! The planes enter a pixel's terms only through the nearest of them, so a
+//! move of objects reads that depth and walks the pixel's object entries
+//! alone.
 
-use super::grid::{Entry, Grid, IN_REGION, PLANE, RENDERED};
+use super::grid::{Entry, Grid, IN_REGION, RENDERED};
 use super::{ComposeParams, EnergyTerms};
 use parse3d_core::sorted::gallop;
 use rayon::prelude::*;
@@ -39,26 +42,22 @@ impl TermParams {
     }
 }
 
-/// The terms of one pixel whose selected entries are `entries` (see the
-/// module docs of `compose`). `entries` is walked twice.
-pub(crate) fn pixel_terms<'a, I>(entries: I, observed: f32, p_object: f32, k: &TermParams) -> Terms
-where
-    I: Iterator<Item = &'a Entry> + Clone,
-{
-    let (mut front, mut front_is_object, mut layout) = (f32::INFINITY, false, f32::INFINITY);
-    let mut regions = 0u32;
-    for e in entries.clone() {
+/// The terms of one pixel whose selected object entries are `objects` and
+/// whose nearest selected layout plane is at depth `layout` (infinite for
+/// none; see the module docs of `compose`). Where an object and the plane
+/// are equally near, the plane is the surface seen.
+pub(crate) fn pixel_terms(objects: &[Entry], layout: f32, observed: f32, p_object: f32, k: &TermParams) -> Terms {
+    let (mut front, mut regions) = (f32::INFINITY, 0u32);
+    for e in objects {
         if e.flags & IN_REGION != 0 {
             regions += 1;
         }
-        if e.flags & RENDERED != 0 && e.front < front {
-            front = e.front;
-            front_is_object = e.flags & PLANE == 0;
-        }
-        if e.flags & PLANE != 0 {
-            layout = layout.min(e.front);
+        if e.flags & RENDERED != 0 {
+            front = front.min(e.front);
         }
     }
+    let front_is_object = front < layout;
+    let front = front.min(layout);
     let (depth, object) = if observed > 0.0 {
         let d = if front.is_finite() {
             ((front / observed).log2().abs() - k.allowance).clamp(0.0, k.clip) / k.clip
@@ -69,15 +68,23 @@ where
     } else {
         (0.0, 0.0)
     };
-    let drawn = |e: &&Entry| e.flags & RENDERED != 0 && e.flags & PLANE == 0;
+    let drawn = |e: &Entry| e.flags & RENDERED != 0;
     let mut overlap = 0.0f32;
-    for (a, ea) in entries.clone().filter(drawn).enumerate() {
+    for (a, ea) in objects.iter().enumerate() {
+        if !drawn(ea) {
+            continue;
+        }
         overlap += (ea.back - ea.front.max(layout)).max(0.0);
-        for eb in entries.clone().filter(drawn).skip(a + 1) {
+        for eb in objects[a + 1..].iter().filter(|e| drawn(e)) {
             overlap += (ea.back.min(eb.back) - ea.front.max(eb.front)).max(0.0);
         }
     }
     [depth, object, regions.saturating_sub(1) as f32, overlap.min(k.overlap_clip) / k.overlap_clip]
+}
+
+/// The nearest of `planes`' fronts (infinite for none).
+fn nearest_plane<'a>(planes: impl Iterator<Item = &'a Entry>) -> f32 {
+    planes.fold(f32::INFINITY, |m, e| m.min(e.front))
 }
 
 /// A selection of items, each pixel's selected entries and its cached terms.
@@ -85,8 +92,12 @@ where
 pub(crate) struct State<'g> {
     pub grid: &'g Grid,
     pub selected: Vec<bool>,
-    /// The selected items' entries at each pixel.
+    /// The selected objects' entries at each pixel.
     kept: Vec<Vec<Entry>>,
+    /// The selected layout planes' entries at each pixel.
+    kept_planes: Vec<Vec<Entry>>,
+    /// The nearest selected plane's depth at each pixel (infinite for none).
+    layout: Vec<f32>,
     terms: Vec<Terms>,
     sums: [f64; 4],
     k: TermParams,
@@ -95,21 +106,24 @@ pub(crate) struct State<'g> {
 impl<'g> State<'g> {
     /// The state of `selected` (one flag per item), computed pixel by pixel.
     pub fn new(grid: &'g Grid, selected: Vec<bool>, k: TermParams) -> Self {
-        let mut kept = vec![Vec::new(); grid.len()];
+        let (mut kept, mut kept_planes) = (vec![Vec::new(); grid.len()], vec![Vec::new(); grid.len()]);
         for (i, list) in grid.items.iter().enumerate() {
             if selected[i] {
+                let to = if i < grid.n_objects { &mut kept } else { &mut kept_planes };
                 for &(p, e) in list {
-                    kept[p as usize].push(e);
+                    to[p as usize].push(e);
                 }
             }
         }
+        let layout: Vec<f32> = kept_planes.par_iter().map(|es| nearest_plane(es.iter())).collect();
         let terms: Vec<Terms> = kept
             .par_iter()
+            .zip(&layout)
             .enumerate()
-            .map(|(p, es)| pixel_terms(es.iter(), grid.observed[p], grid.p_object[p], &k))
+            .map(|(p, (es, &l))| pixel_terms(es, l, grid.observed[p], grid.p_object[p], &k))
             .collect();
         let sums = sum_terms(&terms);
-        Self { grid, selected, kept, terms, sums, k }
+        Self { grid, selected, kept, kept_planes, layout, terms, sums, k }
     }
 
     /// The terms as means over the grid pixels, and their weighted total.
@@ -117,17 +131,33 @@ impl<'g> State<'g> {
         EnergyTerms::from_sums(&self.sums, self.grid.len(), weights)
     }
 
+    /// Whether `item` is a layout plane.
+    fn is_plane(&self, item: u32) -> bool {
+        item as usize >= self.grid.n_objects
+    }
+
+    /// Whether `e` stays at pixel `p` once `flips` are toggled: it is not a selected item being taken out.
+    fn stays(&self, flips: &[u32], e: &Entry) -> bool {
+        !flips.iter().any(|&i| i == e.item && self.selected[i as usize])
+    }
+
     /// The terms pixel `p` would have with `entries` of the toggled items
-    /// (`None` where an item does not touch `p`) toggled. The pixel's entries
-    /// after the toggle are gathered into `buf` once (`pixel_terms` walks
-    /// them several times, its overlap term pairwise).
+    /// (`None` where an item does not touch `p`) toggled. The pixel's object
+    /// entries after the toggle are gathered into `buf`; its nearest plane is
+    /// the cached one unless a plane is toggled.
     fn toggled_terms(&self, p: usize, flips: &[u32], entries: &[Option<&Entry>], buf: &mut Vec<Entry>) -> Terms {
+        let added =
+            || flips.iter().zip(entries).filter_map(|(&i, e)| (!self.selected[i as usize]).then_some(*e).flatten());
+        let layout = if flips.iter().any(|&i| self.is_plane(i)) {
+            let kept = self.kept_planes[p].iter().filter(|e| self.stays(flips, e));
+            nearest_plane(kept.chain(added().filter(|e| self.is_plane(e.item))))
+        } else {
+            self.layout[p]
+        };
         buf.clear();
-        buf.extend(self.kept[p].iter().filter(|e| !flips.iter().any(|&i| i == e.item && self.selected[i as usize])));
-        buf.extend(
-            flips.iter().zip(entries).filter_map(|(&i, e)| (!self.selected[i as usize]).then_some(*e).flatten()),
-        );
-        pixel_terms(buf.iter(), self.grid.observed[p], self.grid.p_object[p], &self.k)
+        buf.extend(self.kept[p].iter().filter(|e| self.stays(flips, e)));
+        buf.extend(added().filter(|e| !self.is_plane(e.item)));
+        pixel_terms(buf, layout, self.grid.observed[p], self.grid.p_object[p], &self.k)
     }
 
     /// The change of the weighted sum (not yet divided by the pixel count)
@@ -166,12 +196,16 @@ impl<'g> State<'g> {
         for &i in flips {
             let now = !self.selected[i as usize];
             self.selected[i as usize] = now;
+            let plane = self.is_plane(i);
             for &(p, e) in &self.grid.items[i as usize] {
-                let kept = &mut self.kept[p as usize];
+                let kept = if plane { &mut self.kept_planes[p as usize] } else { &mut self.kept[p as usize] };
                 if now {
                     kept.push(e);
                 } else {
                     kept.retain(|x| x.item != i);
+                }
+                if plane {
+                    self.layout[p as usize] = nearest_plane(self.kept_planes[p as usize].iter());
                 }
             }
         }

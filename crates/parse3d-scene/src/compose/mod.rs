@@ -18,7 +18,8 @@
 //!    [`ComposeParams::depth_clip_log2`] (1, a factor of two). A pixel with
 //!    depth that nothing selected covers costs 1; one without depth costs 0.
 //! 2. **Object**: `|isObject − P_object|`, `isObject` = the nearest rendered
-//!    surface is an object's; pixels with depth only. Without a P_object
+//!    surface is an object's (not where an object's surface is exactly as
+//!    near as the plane: the plane is taken); pixels with depth only. Without a P_object
 //!    network, `P_object` is 1 minus how well the room's layout planes (the
 //!    farthest proposal of each direction: nearer wall proposals are mostly
 //!    the faces of furniture) explain the pixel's point: `1 − exp(−½ (d/s)²)`,

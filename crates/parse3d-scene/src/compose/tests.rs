@@ -190,7 +190,9 @@ fn terms_by_hand() {
     let k = TermParams::new(&ComposeParams::default());
     let terms = |sel: &[bool], observed: f32, p_object: f32| {
         let chosen = entries.iter().filter(|e| sel[e.item as usize]);
-        energy::pixel_terms(chosen, observed, p_object, &k)
+        let objects: Vec<grid::Entry> = chosen.clone().filter(|e| e.flags & grid::PLANE == 0).copied().collect();
+        let layout = chosen.filter(|e| e.flags & grid::PLANE != 0).fold(f32::INFINITY, |m, e| m.min(e.front));
+        energy::pixel_terms(&objects, layout, observed, p_object, &k)
     };
     // The plane alone, observed at 4 m: no depth error; the pixel is not an object.
     assert_eq!(terms(&[false, false, true], 4.0, 0.25), [0.0, 0.25, 0.0, 0.0]);
@@ -202,7 +204,7 @@ fn terms_by_hand() {
     assert!(t[0] == 0.0 && t[1] == 0.0 && t[2] == 1.0, "{t:?}");
     assert_eq!(t[3], 1.0, "0.8 m of overlap, clipped at 0.5 m: {t:?}");
     let k1 = TermParams::new(&ComposeParams { overlap_clip_m: 1.0, ..Default::default() });
-    let t = energy::pixel_terms(entries.iter(), 2.0, 1.0, &k1);
+    let t = energy::pixel_terms(&[a, b], 4.0, 2.0, 1.0, &k1);
     assert!((t[3] - 0.8).abs() < 1e-6, "{t:?}");
     // Nothing selected but depth observed: the full depth cost.
     assert_eq!(terms(&[false, false, false], 3.0, 0.0)[0], 1.0);

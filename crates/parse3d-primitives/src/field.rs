@@ -234,13 +234,13 @@ pub struct Scratch {
     axes: AxisScratch,
 }
 
-/// Where the field's points are: any points (two kd-trees) or the labelled
-/// voxels of a grid.
+/// Where the field's points are: any points (two kd-trees, boxed: a tree
+/// is far larger than the voxel variant) or the labelled voxels of a grid.
 #[derive(Debug, Clone)]
 enum Sets {
     Points {
-        positive: PointSet,
-        negative: PointSet,
+        positive: Box<PointSet>,
+        negative: Box<PointSet>,
     },
     /// The lattice's cells, and the kernel in cell units.
     Voxels(std::sync::Arc<Lattice>, Kernel),
@@ -269,7 +269,10 @@ impl Field {
     pub fn new(positive: &[[f32; 3]], negative: &[[f32; 3]], sigma: f64) -> Result<Self, PrimitivesError> {
         check_sigma(sigma)?;
         Ok(Self {
-            sets: Sets::Points { positive: PointSet::new(positive)?, negative: PointSet::new(negative)? },
+            sets: Sets::Points {
+                positive: Box::new(PointSet::new(positive)?),
+                negative: Box::new(PointSet::new(negative)?),
+            },
             alpha: negative_weight(positive.len(), negative.len()),
             kernel: Kernel::new(sigma),
             samples: unit_cube_samples(),

@@ -115,16 +115,22 @@ def rigid_pair(n: int, seed: int):
     return src, dst, gt
 
 
-def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: float, error) -> None:
+def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: float, error, fixed: int = 0) -> None:
     """Times Open3D's and parse3d's point-to-point and point-to-plane ICP of `src` onto `dst` from the identity
-    (30 iterations at most, the same criteria), and reports `error(T)` of each final `dst_from_src`."""
+    (30 iterations at most, the same criteria), and reports `error(T)` of each final `dst_from_src`.
+
+    The criteria have the same numbers but not the same meaning: Open3D stops when fitness and RMSE change by
+    less than them in absolute terms, parse3d when they change by less than them relative to their values. With
+    `fixed` > 0 both sides run exactly `fixed` updates instead (Open3D with zero tolerances, parse3d capped below
+    the iteration at which its own criteria stop it), so the work compared is the same."""
     import open3d as o3d
 
     reg = o3d.pipelines.registration
     s = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(src.astype(np.float64)))
     d = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(dst.astype(np.float64)))
-    iters = 30
-    criteria = reg.ICPConvergenceCriteria(relative_fitness=1e-6, relative_rmse=1e-6, max_iteration=iters)
+    iters = fixed or 30
+    tol = 0.0 if fixed else 1e-6
+    criteria = reg.ICPConvergenceCriteria(relative_fitness=tol, relative_rmse=tol, max_iteration=iters)
     for mode, est in (
         ("point_to_point", reg.TransformationEstimationPointToPoint()),
         ("point_to_plane", reg.TransformationEstimationPointToPlane()),
@@ -143,11 +149,15 @@ def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: fl
             lambda: p3d.geometry.icp(src, dst, mode=mode.replace("_", "-"), max_distance=max_d, max_iterations=iters),
             repeat,
         )
+        if fixed and ours.iterations != fixed:
+            print(f"ICP {mode}, {name}: parse3d converged after {ours.iterations} < {fixed} iterations; row skipped")
+            continue
         acc = (f"final rmse: open3d {r_peer.inlier_rmse:.5f}, parse3d {ours.inlier_rmse:.5f}; fitness: open3d "
                f"{r_peer.fitness:.4f}, parse3d {ours.fitness:.4f}; "
                f"{error(np.asarray(r_peer.transformation), ours.dst_from_src)}")
         note = " (both times include the target normals)" if mode == "point_to_plane" else ""
-        report(f"ICP {mode}, {name}", "open3d", t_peer, t_ours, acc + note)
+        label = f"ICP {mode}, {name}" + (f", {fixed} it." if fixed else "")
+        report(label, "open3d", t_peer, t_ours, acc + note)
 
 
 def case_icp(p3d, repeat):
@@ -199,6 +209,8 @@ def case_icp_real(p3d, repeat):
                 f"({len(src)} -> {len(dst)} points)")
 
     icp_rows(p3d, repeat, "Redwood 4->0", src, dst, 0.05, error)
+    # Open3D's own criteria stop its point-to-plane run after 12 updates here: the same 12 on both sides.
+    icp_rows(p3d, repeat, "Redwood 4->0", src, dst, 0.05, error, fixed=12)
 
 
 def case_chamfer(p3d, repeat):

@@ -119,6 +119,9 @@ pub struct IcpParams {
     /// Stop when the fitness changes by less than this fraction of itself (default 1e-6).
     pub relative_fitness: f64,
     /// Stop when the RMSE changes by less than this fraction of itself (default 1e-6).
+    ///
+    /// Both tolerances are relative. Open3D's `ICPConvergenceCriteria` compares its `relative_*` values with
+    /// absolute changes. To stop where Open3D would on an RMSE of about `r` metres, use its value divided by `r`.
     pub relative_rmse: f64,
     /// The starting pose `dst_from_src` (default identity).
     pub initial: Matrix4<f64>,

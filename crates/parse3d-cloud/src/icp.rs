@@ -260,20 +260,20 @@ impl Pairing {
         if free.is_nan() || free <= 0.0 {
             return Err(());
         }
-        let mut best = (u32::MAX, f32::INFINITY);
         // The first kept point was the nearest at the anchor, and every other kept point was at least the
-        // second distance from it, so is now at least that less `delta`: when the first is nearer than this,
-        // it is the nearest kept point, without looking at the others.
+        // second distance from it, so is now at least that less `delta`; every target point not kept was at
+        // least `beyond`, no less than the second distance. So when the first is nearer than this, it is the
+        // nearest target point, without looking at the other kept ones.
         if self.kept.len >= 2
             && let Some((t, _)) = tree.at_slot(self.kept.slots[0])
         {
             let d2 = dist2(q, &t);
             if d2.sqrt() * (1.0 + MARGIN) < self.kept.d2[1].sqrt() - delta {
-                best = (self.kept.slots[0], d2);
+                return Ok((d2 <= max_d * max_d).then_some((self.kept.slots[0], d2)));
             }
         }
-        let kept = if best.0 == u32::MAX { &self.kept.slots[..self.kept.len] } else { &[] };
-        for &slot in kept {
+        let mut best = (u32::MAX, f32::INFINITY);
+        for &slot in &self.kept.slots[..self.kept.len] {
             if let Some((t, _)) = tree.at_slot(slot) {
                 let d2 = dist2(q, &t);
                 if d2 < best.1 {

@@ -136,7 +136,7 @@ impl<'g> State<'g> {
         item as usize >= self.grid.n_objects
     }
 
-    /// Whether `e` stays at pixel `p` once `flips` are toggled: it is not a selected item being taken out.
+    /// Whether the kept entry `e` stays once `flips` are toggled: it is not of a selected item taken out.
     fn stays(&self, flips: &[u32], e: &Entry) -> bool {
         !flips.iter().any(|&i| i == e.item && self.selected[i as usize])
     }

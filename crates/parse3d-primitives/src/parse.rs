@@ -25,13 +25,17 @@
 //!
 //! Parsing stops at [`ParseParams::coverage`] of `Q` explained, at
 //! [`ParseParams::max_primitives`], or when no box explains enough new points.
-//! Last, each box's faces are taken in to the input points it explains
-//! ([`trim::tighten`]), which are finer than the grid.
+//! Then the faces move out while that raises the union's IoU with the shape
+//! on the grid ([`expand`]: voxels of the shape left just beyond a face),
+//! and last, each box's faces are taken in to the outermost filled layer of
+//! the input points it explains ([`trim::tighten`]), which are finer than the
+//! grid.
 //! A voxel centre (or input point) is explained by a box that contains it
 //! with a tolerance of half a voxel. Every random draw comes from a PCG
 //! stream seeded by the seed and the step, and the initialisations are
 //! reduced in their order, so a seed gives the same parse on any thread count.
 
+pub mod expand;
 pub mod grow;
 pub mod symmetry;
 pub mod trim;
@@ -91,6 +95,9 @@ pub struct ParseParams {
     /// samples also encloses pockets between outliers; meshes are parsed from
     /// their solid voxels anyway ([`crate::input`]).
     pub fill_enclosed: bool,
+    /// Move faces out before tightening while the union's IoU with the shape
+    /// rises ([`expand`]; default true).
+    pub expand_faces: bool,
 }
 
 impl Default for ParseParams {
@@ -109,6 +116,7 @@ impl Default for ParseParams {
             symmetry: true,
             negative_weight: None,
             fill_enclosed: false,
+            expand_faces: true,
         }
     }
 }
@@ -364,7 +372,19 @@ pub fn parse(points: &[[f32; 3]], params: &ParseParams) -> Result<ParseResult, P
             refined_at = fits.len();
         }
     }
+    if params.expand_faces && !fits.is_empty() {
+        fits = expanded(&grid, &fits, plane.as_ref());
+        owner = owners(&fits, &q);
+    }
     finish(&grid, points, &fits, coverage(&owner), plane)
+}
+
+/// The fits after [`expand::expand`].
+fn expanded(grid: &ShapeGrid, fits: &[Fit], plane: Option<&SymmetryPlane>) -> Vec<Fit> {
+    let boxes: Vec<BoxParams> = fits.iter().map(|f| f.p).collect();
+    let mirror_of: Vec<Option<usize>> = fits.iter().map(|f| f.mirror_of).collect();
+    let boxes = expand::expand(grid, &boxes, &mirror_of, plane);
+    fits.iter().zip(boxes).map(|(f, p)| Fit { p, ..*f }).collect()
 }
 
 fn coverage(owner: &[Option<u32>]) -> f64 {

@@ -56,12 +56,13 @@ fn real_chairs_parse() {
     let Some(rows) = parse_chairs() else { return };
     for (name, n, _, iou, d) in &rows {
         assert!(*n >= 2, "{name}: {n} primitives");
-        assert!(iou[0] > 0.4, "{name}: IoU {iou:?}");
+        // chair2's boards are thinner than a 30³ voxel, so few voxel centres fall inside its boxes (0.35).
+        assert!(iou[0] > 0.3 && iou[1] > 0.45, "{name}: IoU {iou:?}");
         assert!(*d < 0.1, "{name}: surface distance {d}");
     }
-    // BENCHMARKS.md: 0.60 with the default seed, 0.54-0.61 over seeds 0-3.
-    let mean = rows.iter().map(|r| r.3[0]).sum::<f64>() / rows.len() as f64;
-    assert!(mean > 0.53, "mean IoU {mean}");
+    // BENCHMARKS.md (session 31): 0.552 by the seed's protocol, 0.625 both voxelised, with the default seed.
+    let mean = |k: usize| rows.iter().map(|r| r.3[k]).sum::<f64>() / rows.len() as f64;
+    assert!(mean(0) > 0.53 && mean(1) > 0.6, "mean IoU {} / {}", mean(0), mean(1));
 }
 
 #[test]

@@ -71,37 +71,72 @@ pub fn trim(p: &BoxParams, q: &[[f64; 3]]) -> BoxParams {
     BoxParams::from_half_sizes(half, [centre[0], centre[1], centre[2]], p.angles())
 }
 
-/// `p` with each face moved inward to the outermost of the input points
-/// (grid units) it contains within `tol`, in its own frame; a box that
-/// contains none is returned as it is, and no half-size drops below a quarter
-/// voxel.
+/// Width of the layer [`tighten`] weighs at a face (grid units).
+pub const LAYER: f64 = 0.25;
+
+/// `p` with each face moved inward to the outermost layer of the input points
+/// (grid units) it contains within `tol`, in its own frame ([`outer_layer`]);
+/// a box that contains none is returned as it is, no face moves out, and no
+/// half-size drops below a quarter voxel.
 ///
 /// The parser works on a grid of about 40 voxels, so a board thinner than a
 /// voxel still fits as a box one or two voxels thick. The input points are
 /// finer (a mesh's solid voxels at 64³, or a scan's own samples); taking the
 /// faces in to them gives each box the thickness of the points it explains.
+/// The points within `tol` of a box include the ends of the parts that meet
+/// it (a chair's legs under its seat), and stray samples of a scan; a face
+/// goes to the outermost layer that is substantially filled, not to the
+/// outermost point.
 pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64) -> BoxParams {
     let r = p.rotation();
     let c = Vector3::from(p.centre());
     let h = p.half_sizes();
-    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    let mut local: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for x in points {
         let l = r.transpose() * (Vector3::new(x[0], x[1], x[2]) - c);
         if (0..3).all(|k| l[k].abs() <= h[k] + tol) {
-            for k in 0..3 {
-                lo[k] = lo[k].min(l[k]);
-                hi[k] = hi[k].max(l[k]);
+            for (k, axis) in local.iter_mut().enumerate() {
+                axis.push(l[k]);
             }
         }
     }
-    if !lo[0].is_finite() {
+    if local[0].is_empty() {
         return *p;
     }
-    let (lo, hi): ([f64; 3], [f64; 3]) =
-        (std::array::from_fn(|k| lo[k].max(-h[k])), std::array::from_fn(|k| hi[k].min(h[k])));
+    let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
+    for (k, axis) in local.iter_mut().enumerate() {
+        axis.sort_unstable_by(f64::total_cmp);
+        let down: Vec<f64> = axis.iter().rev().copied().collect();
+        hi[k] = outer_layer(&down, 1.0).min(h[k]);
+        lo[k] = outer_layer(axis, -1.0).max(-h[k]);
+    }
     let half: [f64; 3] = std::array::from_fn(|k| (0.5 * (hi[k] - lo[k])).max(MIN_TIGHT_HALF));
     let centre = c + r * Vector3::new(0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]));
     BoxParams::from_half_sizes(half, [centre[0], centre[1], centre[2]], p.angles())
+}
+
+/// The face position along one axis, from the points' coordinates `v`
+/// sorted from the outside in (`side` = +1 for a face at the top of the
+/// axis, −1 at the bottom): the outermost coordinate whose layer, the
+/// [`LAYER`]-wide slice inward from it, holds at least [`MIN_SLAB_FILL`] of
+/// the points a layer holds on average over the span of `v`. The search stops
+/// at the median, and the outermost point is the answer when no layer
+/// qualifies before it. `v` must not be empty.
+pub fn outer_layer(v: &[f64], side: f64) -> f64 {
+    let n = v.len();
+    let span = (side * (v[0] - v[n - 1])).max(LAYER);
+    let need = MIN_SLAB_FILL * n as f64 * LAYER / span;
+    let mut end = 0;
+    for j in 0..=n / 2 {
+        end = end.max(j);
+        while end < n && side * (v[j] - v[end]) <= LAYER {
+            end += 1;
+        }
+        if (end - j) as f64 >= need {
+            return v[j];
+        }
+    }
+    v[0]
 }
 
 #[cfg(test)]
@@ -125,6 +160,23 @@ mod tests {
         assert!((c[0] - 3.0).abs() <= 0.51 && (c[1] - 2.0).abs() <= 0.51 && (c[2] - 1.0).abs() <= 0.51, "{c:?}");
         let tight = BoxParams::from_half_sizes([3.0, 2.0, 1.0], [3.0, 2.0, 1.0], [0.0; 3]);
         assert_eq!(trim(&tight, &q).half_sizes().map(|v| (v * 2.0).round()), [6.0, 4.0, 2.0]);
+    }
+
+    #[test]
+    fn a_face_goes_to_the_outermost_filled_layer_not_to_stray_points() {
+        // A board of 3 layers (100 points each) and, more than a layer below it, 4 leg ends of 2 points each.
+        let mut z: Vec<f64> = (0..300).map(|i| 1.0 + 0.2 * f64::from(i / 100)).collect();
+        z.extend((0..8).map(|i| 0.6 + 0.01 * f64::from(i)));
+        z.sort_unstable_by(f64::total_cmp);
+        assert_eq!(outer_layer(&z, -1.0), 1.0);
+        let down: Vec<f64> = z.iter().rev().copied().collect();
+        assert!((outer_layer(&down, 1.0) - 1.4).abs() < 1e-12);
+        // One layer, or a lone point: the outermost point.
+        assert_eq!(outer_layer(&[2.0; 5], 1.0), 2.0);
+        assert_eq!(outer_layer(&[3.0], -1.0), 3.0);
+        // Evenly spread points keep their outermost one.
+        let even: Vec<f64> = (0..50).map(|i| f64::from(i) * 0.1).collect();
+        assert_eq!(outer_layer(&even, -1.0), 0.0);
     }
 
     #[test]

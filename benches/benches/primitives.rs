@@ -1,6 +1,7 @@
 //! Cuboid parsing: one evaluation of the Gaussian-field energy and its
 //! gradient (the kd-tree field against the voxel field, exact and merged,
-//! at both of the parser's kernel widths) and the parse of a procedural chair.
+//! at both of the parser's kernel widths) and the parse of a procedural chair,
+//! with and without the face expansion.
 //! Run: `cargo bench -p parse3d-benches --bench primitives`.
 
 use std::hint::black_box;
@@ -54,6 +55,11 @@ fn bench_primitives(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(5));
     g.bench_function("procedural_chair_1000", |b| {
         b.iter(|| parse(black_box(&points), &ParseParams::default()).map(|r| r.primitives.len()).unwrap_or(0))
+    });
+    // The same without the face expansion (`parse::expand`): what that step costs.
+    let no_expansion = ParseParams { expand_faces: false, ..ParseParams::default() };
+    g.bench_function("procedural_chair_1000_without_face_expansion", |b| {
+        b.iter(|| parse(black_box(&points), &no_expansion).map(|r| r.primitives.len()).unwrap_or(0))
     });
     g.finish();
 }

@@ -9,12 +9,15 @@
 
 use std::time::Instant;
 
+use parse3d_cloud::voxel::{GridSpec, voxelize};
+use parse3d_core::TriMesh;
 use parse3d_core::geometry::Cuboid;
 use parse3d_core::mesh::load_mesh;
 use parse3d_core::mesh::sampling::sample_surface;
 use parse3d_core::testdata::shared_data;
 use parse3d_furniture::{FurnitureClass, generate};
 use parse3d_primitives::input::points_from_mesh;
+use parse3d_primitives::parse::grow::VolumeCounts;
 use parse3d_primitives::{ParseParams, metrics, parse};
 
 fn cuboids(r: &parse3d_primitives::ParseResult) -> Vec<Cuboid> {
@@ -74,10 +77,57 @@ fn figures_real_chairs() {
     }
 }
 
+/// Least fill by the solid of the box over a group of parts that [`solid_part_count`] merges.
+const SOLID_GROUP_FILL: f64 = 0.9;
+
+/// How many of a model's parts its solid shows: the parts are merged, the best-filled pair first, while the
+/// axis-aligned box over a group's parts is at least [`SOLID_GROUP_FILL`] full of the mesh's solid voxels at
+/// 30³ (shelves inside a closed cabinet, doors flush with its front, cushions side by side merge; a chair's legs
+/// and its seat, or slats with gaps between them, do not).
+fn solid_part_count(parts: &[Cuboid], mesh: &TriMesh) -> usize {
+    let spec = GridSpec::around_mesh(mesh, metrics::IOU_RESOLUTION).unwrap();
+    let counts = VolumeCounts::new(spec.dims, &voxelize(mesh, &spec, true).unwrap().occupied);
+    let bounds = |group: &[usize]| {
+        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+        for c in group.iter().flat_map(|&i| parts[i].corners()) {
+            for a in 0..3 {
+                lo[a] = lo[a].min(c[a]);
+                hi[a] = hi[a].max(c[a]);
+            }
+        }
+        // The voxels the box touches, as half-open indices.
+        let idx = |v: f64, a: usize| ((v - spec.origin[a]) / spec.voxel_size[a]).clamp(0.0, spec.dims[a] as f64);
+        let lo: [usize; 3] = std::array::from_fn(|a| idx(lo[a], a).floor() as usize);
+        let hi: [usize; 3] = std::array::from_fn(|a| (idx(hi[a], a).ceil() as usize).max(lo[a] + 1).min(spec.dims[a]));
+        (lo, hi)
+    };
+    let fill = |group: &[usize]| {
+        let (lo, hi) = bounds(group);
+        let volume: usize = (0..3).map(|a| hi[a] - lo[a]).product();
+        f64::from(counts.count(lo, hi)) / volume.max(1) as f64
+    };
+    let mut groups: Vec<Vec<usize>> = (0..parts.len()).map(|i| vec![i]).collect();
+    loop {
+        let mut best: Option<(f64, usize, usize)> = None;
+        for a in 0..groups.len() {
+            for b in a + 1..groups.len() {
+                let joined: Vec<usize> = groups[a].iter().chain(&groups[b]).copied().collect();
+                let f = fill(&joined);
+                if f >= SOLID_GROUP_FILL && best.is_none_or(|(g, _, _)| f > g) {
+                    best = Some((f, a, b));
+                }
+            }
+        }
+        let Some((_, a, b)) = best else { return groups.len() };
+        let merged = groups.remove(b);
+        groups[a].extend(merged);
+    }
+}
+
 #[test]
 #[ignore = "figures for BENCHMARKS.md"]
 fn figures_procedural_furniture() {
-    let (mut within, mut total) = (0, 0);
+    let (mut within, mut within_solid, mut total) = (0, 0, 0);
     // Mean IoU of the parse and of the generator's own parts, by the seed's protocol and both sides voxelised.
     let (mut parse_iou, mut truth_iou) = ([0.0; 2], [0.0; 2]);
     for class in FurnitureClass::ALL {
@@ -93,13 +143,15 @@ fn figures_procedural_furniture() {
             let (iou, truth) = (scores(&cuboids(&r)), scores(&parts));
             let ok = r.primitives.len().abs_diff(f.parts.len()) <= 1;
             within += usize::from(ok);
+            let shown = solid_part_count(&parts, &mesh);
+            within_solid += usize::from(r.primitives.len().abs_diff(shown) <= 1);
             total += 1;
             for k in 0..2 {
                 parse_iou[k] += iou[k];
                 truth_iou[k] += truth[k];
             }
             println!(
-                "{} {seed}: parts {} primitives {} IoU {:.3} (both voxelised {:.3}; the parts themselves {:.3} / {:.3}) \
+                "{} {seed}: parts {} ({shown} in the solid) primitives {} IoU {:.3} (both voxelised {:.3}; the parts themselves {:.3} / {:.3}) \
                  {secs:.3} s",
                 class.name(),
                 f.parts.len(),
@@ -113,7 +165,7 @@ fn figures_procedural_furniture() {
     }
     let n = total as f64;
     println!(
-        "part count within ±1: {within}/{total}; mean IoU {:.3}, both voxelised {:.3}; the parts themselves {:.3} / {:.3}",
+        "part count within ±1: {within}/{total} ({within_solid}/{total} of the parts the solid shows); mean IoU {:.3}, both voxelised {:.3}; the parts themselves {:.3} / {:.3}",
         parse_iou[0] / n,
         parse_iou[1] / n,
         truth_iou[0] / n,

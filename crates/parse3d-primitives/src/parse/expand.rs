@@ -66,47 +66,45 @@ struct Frame {
     /// The farthest each face may go: `lo − REACH` and `hi + REACH` of the start.
     limit_lo: [f64; 3],
     limit_hi: [f64; 3],
-    /// The grid voxels the box can ever explain: flat index and local position.
-    candidates: Vec<(u32, [f64; 3])>,
 }
 
 impl Frame {
-    fn new(p: &BoxParams, grid: &ShapeGrid) -> Self {
-        let rotation = p.rotation();
-        let rt = rotation.transpose();
-        let centre = Vector3::from(p.centre());
+    fn new(p: &BoxParams) -> Self {
         let h = p.half_sizes();
-        let reach: [f64; 3] = std::array::from_fn(|k| h[k] + CONTAIN_TOL + REACH);
-        let dims = grid.dims;
-        let mut candidates = Vec::new();
-        let mut lo_idx = [0usize; 3];
-        let mut hi_idx = [0usize; 3];
-        for a in 0..3 {
-            let extent: f64 = (0..3).map(|k| rotation[(a, k)].abs() * reach[k]).sum();
-            lo_idx[a] = (centre[a] - extent - 0.5).floor().max(0.0) as usize;
-            hi_idx[a] = ((centre[a] + extent - 0.5).ceil().max(0.0) as usize).min(dims[a] - 1);
-        }
-        for i in lo_idx[0]..=hi_idx[0] {
-            for j in lo_idx[1]..=hi_idx[1] {
-                for k in lo_idx[2]..=hi_idx[2] {
-                    let x = Vector3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5);
-                    let l = rt * (x - centre);
-                    if (0..3).all(|a| l[a].abs() <= reach[a]) {
-                        candidates.push((((i * dims[1] + j) * dims[2] + k) as u32, [l[0], l[1], l[2]]));
-                    }
-                }
-            }
-        }
         let lo = h.map(|v| -v);
         Self {
-            centre,
-            rotation,
+            centre: Vector3::from(p.centre()),
+            rotation: p.rotation(),
             angles: p.angles(),
             lo,
             hi: h,
             limit_lo: lo.map(|v| v - REACH),
             limit_hi: h.map(|v| v + REACH),
-            candidates,
+        }
+    }
+
+    /// Calls `f` with the flat index and the local position of every voxel of
+    /// a `dims` grid whose centre may lie within [`TOUCH`] of the local box
+    /// `lo ..= hi` (a superset: the caller tests the position).
+    fn visit(&self, dims: [usize; 3], lo: [f64; 3], hi: [f64; 3], mut f: impl FnMut(u32, &[f64; 3])) {
+        let mid = Vector3::new(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0.5 * (lo[2] + hi[2]));
+        let half: [f64; 3] = std::array::from_fn(|k| 0.5 * (hi[k] - lo[k]) + TOUCH);
+        let at = self.centre + self.rotation * mid;
+        let range: [(usize, usize); 3] = std::array::from_fn(|a| {
+            let extent: f64 = (0..3).map(|k| self.rotation[(a, k)].abs() * half[k]).sum();
+            let first = (at[a] - extent - 0.5).floor().max(0.0) as usize;
+            let last = ((at[a] + extent - 0.5).ceil().max(0.0) as usize).min(dims[a] - 1);
+            (first, last)
+        });
+        let rt = self.rotation.transpose();
+        for i in range[0].0..=range[0].1 {
+            for j in range[1].0..=range[1].1 {
+                for k in range[2].0..=range[2].1 {
+                    let x = Vector3::new(i as f64 + 0.5, j as f64 + 0.5, k as f64 + 0.5) - self.centre;
+                    let l = rt * x;
+                    f(((i * dims[1] + j) * dims[2] + k) as u32, &[l[0], l[1], l[2]]);
+                }
+            }
         }
     }
 
@@ -174,6 +172,7 @@ struct Face {
 
 /// The expansion's working state: the frames and their union.
 struct Expander<'a> {
+    dims: [usize; 3],
     frames: Vec<Frame>,
     /// For each box, its mirror images (boxes whose `mirror_of` is it).
     mirrors: Vec<Vec<usize>>,
@@ -195,15 +194,19 @@ impl Expander<'_> {
         };
         let across =
             |l: &[f64; 3]| (0..3).all(|j| j == k || (l[j] > frame.lo[j] - TOUCH && l[j] < frame.hi[j] + TOUCH));
-        for (idx, l) in &frame.candidates {
+        let (mut lo, mut hi) = (frame.lo, frame.hi);
+        lo[k] = a;
+        hi[k] = z;
+        let union = &mut self.union;
+        frame.visit(self.dims, lo, hi, |idx, l| {
             if in_band(l[k]) && across(l) {
                 if grow {
-                    self.union.add(*idx);
+                    union.add(idx);
                 } else {
-                    self.union.remove(*idx);
+                    union.remove(idx);
                 }
             }
-        }
+        });
         let frame = &mut self.frames[b];
         if f.side > 0.0 {
             frame.hi[k] = v;
@@ -361,14 +364,15 @@ pub fn expand(
             _ => sources.push(i),
         }
     }
-    let frames: Vec<Frame> = boxes.iter().map(|p| Frame::new(p, grid)).collect();
-    let mut expander = Expander { frames, mirrors, sources, plane, union };
+    let frames: Vec<Frame> = boxes.iter().map(Frame::new).collect();
+    let mut expander = Expander { dims: grid.dims, frames, mirrors, sources, plane, union };
     for frame in &expander.frames {
-        for (idx, l) in &frame.candidates {
+        let union = &mut expander.union;
+        frame.visit(grid.dims, frame.lo, frame.hi, |idx, l| {
             if frame.covers(l) {
-                expander.union.add(*idx);
+                union.add(idx);
             }
-        }
+        });
     }
     for _ in 0..MAX_SWEEPS {
         if !expander.sweep() {

@@ -27,9 +27,9 @@
 //! [`ParseParams::max_primitives`], or when no box explains enough new points.
 //! Then the faces move out while that raises the union's IoU with the shape
 //! on the grid ([`expand`]: voxels of the shape left just beyond a face),
-//! and last, each box's faces are taken in to the outermost filled layer of
-//! the input points it explains ([`trim::tighten`]), which are finer than the
-//! grid.
+//! and last, each box's faces are taken in to the input points it explains
+//! ([`trim::tighten`]; to their outermost filled layer with
+//! [`ParseParams::tighten_to_layers`]), which are finer than the grid.
 //! A voxel centre (or input point) is explained by a box that contains it
 //! with a tolerance of half a voxel. Every random draw comes from a PCG
 //! stream seeded by the seed and the step, and the initialisations are
@@ -98,6 +98,12 @@ pub struct ParseParams {
     /// Move faces out before tightening while the union's IoU with the shape
     /// rises ([`expand`]; default true).
     pub expand_faces: bool,
+    /// Tighten each face to the outermost filled layer of the input points it
+    /// explains, rather than to the outermost point ([`trim::tighten`];
+    /// default false). Boxes then take the thickness of their part, and
+    /// score higher with both sides voxelised but lower by the seed's IoU
+    /// protocol, which rewards boxes over every voxel the part touches.
+    pub tighten_to_layers: bool,
 }
 
 impl Default for ParseParams {
@@ -117,6 +123,7 @@ impl Default for ParseParams {
             negative_weight: None,
             fill_enclosed: false,
             expand_faces: true,
+            tighten_to_layers: false,
         }
     }
 }
@@ -376,7 +383,7 @@ pub fn parse(points: &[[f32; 3]], params: &ParseParams) -> Result<ParseResult, P
         fits = expanded(&grid, &fits, plane.as_ref());
         owner = owners(&fits, &q);
     }
-    finish(&grid, points, &fits, coverage(&owner), plane)
+    finish(&grid, points, &fits, coverage(&owner), plane, params.tighten_to_layers)
 }
 
 /// The fits after [`expand::expand`].
@@ -403,10 +410,12 @@ fn finish(
     fits: &[Fit],
     coverage: f64,
     plane: Option<SymmetryPlane>,
+    layers: bool,
 ) -> Result<ParseResult, PrimitivesError> {
     let input: Vec<[f64; 3]> =
         points.iter().map(|p| grid.to_grid([f64::from(p[0]), f64::from(p[1]), f64::from(p[2])])).collect();
-    let fits: Vec<Fit> = fits.iter().map(|f| Fit { p: trim::tighten(&f.p, &input, CONTAIN_TOL), ..*f }).collect();
+    let fits: Vec<Fit> =
+        fits.iter().map(|f| Fit { p: trim::tighten(&f.p, &input, CONTAIN_TOL, layers), ..*f }).collect();
     let assignment = owners(&fits, &input);
     let mut counts = vec![0usize; fits.len()];
     for a in assignment.iter().flatten() {

@@ -59,13 +59,12 @@ fn real_chairs_parse() {
     let Some(rows) = parse_chairs() else { return };
     for (name, n, _, iou, d) in &rows {
         assert!(*n >= 2, "{name}: {n} primitives");
-        // chair2's boards are thinner than a 30³ voxel, so few voxel centres fall inside its boxes (0.35).
-        assert!(iou[0] > 0.3 && iou[1] > 0.45, "{name}: IoU {iou:?}");
+        assert!(iou[0] > 0.4 && iou[1] > 0.45, "{name}: IoU {iou:?}");
         assert!(*d < 0.1, "{name}: surface distance {d}");
     }
-    // BENCHMARKS.md (session 31): 0.552 by the seed's protocol, 0.625 both voxelised, with the default seed.
+    // BENCHMARKS.md (session 31): 0.603 by the seed's protocol, 0.584 both voxelised, with the default seed.
     let mean = |k: usize| rows.iter().map(|r| r.3[k]).sum::<f64>() / rows.len() as f64;
-    assert!(mean(0) > 0.53 && mean(1) > 0.6, "mean IoU {} / {}", mean(0), mean(1));
+    assert!(mean(0) > 0.55 && mean(1) > 0.55, "mean IoU {} / {}", mean(0), mean(1));
 }
 
 #[test]
@@ -129,7 +128,8 @@ fn solid_part_count(parts: &[Cuboid], mesh: &TriMesh) -> usize {
 fn figures_procedural_furniture() {
     let (mut within, mut within_solid, mut total) = (0, 0, 0);
     // Mean IoU of the parse and of the generator's own parts, by the seed's protocol and both sides voxelised.
-    let (mut parse_iou, mut truth_iou) = ([0.0; 2], [0.0; 2]);
+    let (mut parse_iou, mut truth_iou, mut layered_iou) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    let layered = ParseParams { max_primitives: 24, tighten_to_layers: true, ..ParseParams::default() };
     for class in FurnitureClass::ALL {
         for seed in 1000..1005u64 {
             let f = generate(class, seed);
@@ -141,6 +141,7 @@ fn figures_procedural_furniture() {
             let parts: Vec<Cuboid> = f.parts.iter().map(|p| p.cuboid).collect();
             let scores = |c: &[Cuboid]| [metrics::iou(c, &mesh).unwrap(), metrics::iou_voxelised(c, &mesh).unwrap()];
             let (iou, truth) = (scores(&cuboids(&r)), scores(&parts));
+            let with_layers = scores(&cuboids(&parse(&shape.points, &layered).unwrap()));
             let ok = r.primitives.len().abs_diff(f.parts.len()) <= 1;
             within += usize::from(ok);
             let shown = solid_part_count(&parts, &mesh);
@@ -149,6 +150,7 @@ fn figures_procedural_furniture() {
             for k in 0..2 {
                 parse_iou[k] += iou[k];
                 truth_iou[k] += truth[k];
+                layered_iou[k] += with_layers[k];
             }
             println!(
                 "{} {seed}: parts {} ({shown} in the solid) primitives {} IoU {:.3} (both voxelised {:.3}; the parts themselves {:.3} / {:.3}) \
@@ -171,6 +173,7 @@ fn figures_procedural_furniture() {
         truth_iou[0] / n,
         truth_iou[1] / n
     );
+    println!("with tighten_to_layers: mean IoU {:.3}, both voxelised {:.3}", layered_iou[0] / n, layered_iou[1] / n);
 }
 
 #[test]

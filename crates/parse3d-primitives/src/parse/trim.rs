@@ -74,20 +74,24 @@ pub fn trim(p: &BoxParams, q: &[[f64; 3]]) -> BoxParams {
 /// Width of the layer [`tighten`] weighs at a face (grid units).
 pub const LAYER: f64 = 0.25;
 
-/// `p` with each face moved inward to the outermost layer of the input points
-/// (grid units) it contains within `tol`, in its own frame ([`outer_layer`]);
-/// a box that contains none is returned as it is, no face moves out, and no
-/// half-size drops below a quarter voxel.
+/// `p` with each face moved inward to the outermost of the input points
+/// (grid units) it contains within `tol`, in its own frame, or with
+/// `layers`, to the outermost layer of them ([`outer_layer`]); a box that
+/// contains none is returned as it is, no face moves out, and no half-size
+/// drops below a quarter voxel.
 ///
 /// The parser works on a grid of about 40 voxels, so a board thinner than a
 /// voxel still fits as a box one or two voxels thick. The input points are
 /// finer (a mesh's solid voxels at 64³, or a scan's own samples); taking the
 /// faces in to them gives each box the thickness of the points it explains.
 /// The points within `tol` of a box include the ends of the parts that meet
-/// it (a chair's legs under its seat), and stray samples of a scan; a face
-/// goes to the outermost layer that is substantially filled, not to the
-/// outermost point.
-pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64) -> BoxParams {
+/// it (a chair's legs under its seat), and stray samples of a scan. With
+/// `layers`, a face goes to the outermost layer that is substantially filled,
+/// which gives boxes the thickness of their part. Without, boxes keep the
+/// reach of every point they explain, which scores better by the seed's IoU
+/// protocol (a voxel counts when its centre is inside a box; BENCHMARKS.md,
+/// session 31).
+pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64, layers: bool) -> BoxParams {
     let r = p.rotation();
     let c = Vector3::from(p.centre());
     let h = p.half_sizes();
@@ -106,9 +110,15 @@ pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64) -> BoxParams {
     let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
     for (k, axis) in local.iter_mut().enumerate() {
         axis.sort_unstable_by(f64::total_cmp);
-        let down: Vec<f64> = axis.iter().rev().copied().collect();
-        hi[k] = outer_layer(&down, 1.0).min(h[k]);
-        lo[k] = outer_layer(axis, -1.0).max(-h[k]);
+        let (first, last) = (axis[0], axis[axis.len() - 1]);
+        let (outer_lo, outer_hi) = if layers {
+            let down: Vec<f64> = axis.iter().rev().copied().collect();
+            (outer_layer(axis, -1.0), outer_layer(&down, 1.0))
+        } else {
+            (first, last)
+        };
+        hi[k] = outer_hi.min(h[k]);
+        lo[k] = outer_lo.max(-h[k]);
     }
     let half: [f64; 3] = std::array::from_fn(|k| (0.5 * (hi[k] - lo[k])).max(MIN_TIGHT_HALF));
     let centre = c + r * Vector3::new(0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]));
@@ -185,7 +195,7 @@ mod tests {
         let mut q: Vec<[f64; 3]> = (0..12).map(|n| [1.0 + (n % 4) as f64, 2.0 + (n / 4) as f64, 1.2]).collect();
         q.push([20.0, 20.0, 20.0]);
         let thick = BoxParams::from_half_sizes([2.0, 1.5, 1.0], [2.5, 3.0, 1.0], [0.0; 3]);
-        let t = tighten(&thick, &q, 0.5);
+        let t = tighten(&thick, &q, 0.5, false);
         let (h, c) = (t.half_sizes(), t.centre());
         assert!(
             (h[0] - 1.5).abs() < 1e-9 && (h[1] - 1.0).abs() < 1e-9 && (h[2] - MIN_TIGHT_HALF).abs() < 1e-9,
@@ -193,9 +203,23 @@ mod tests {
         );
         assert!((c[0] - 2.5).abs() < 1e-9 && (c[1] - 3.0).abs() < 1e-9 && (c[2] - 1.2).abs() < 1e-9, "{c:?}");
         let small = BoxParams::from_half_sizes([1.0, 0.5, 0.5], [2.5, 3.0, 1.2], [0.0; 3]);
-        let s = tighten(&small, &q, 0.5);
+        let s = tighten(&small, &q, 0.5, false);
         assert!((0..3).all(|k| s.half_sizes()[k] <= small.half_sizes()[k] + 1e-9), "{:?}", s.half_sizes());
         let empty = BoxParams::from_half_sizes([1.0; 3], [10.0; 3], [0.0; 3]);
-        assert_eq!(tighten(&empty, &q, 0.5), empty);
+        assert_eq!(tighten(&empty, &q, 0.5, false), empty);
+    }
+
+    #[test]
+    fn with_layers_a_board_sheds_the_leg_ends_under_it() {
+        // A board 10 x 10 points at z = 2.0 and 2.5, and two leg ends of one point at z = 1.6, inside the tolerance.
+        let mut q: Vec<[f64; 3]> =
+            (0..200).map(|n| [f64::from(n % 10), f64::from(n / 10 % 10), 2.0 + 0.5 * f64::from(n / 100)]).collect();
+        q.extend([[0.0, 0.0, 1.6], [9.0, 9.0, 1.6]]);
+        let board = BoxParams::from_half_sizes([4.5, 4.5, 0.5], [4.5, 4.5, 2.0], [0.0; 3]);
+        let z_range = |b: BoxParams| (b.centre()[2] - b.half_sizes()[2], b.centre()[2] + b.half_sizes()[2]);
+        let (lo, hi) = z_range(tighten(&board, &q, 0.5, false));
+        assert!((lo - 1.6).abs() < 1e-9 && (hi - 2.5).abs() < 1e-9, "{lo} {hi}");
+        let (lo, hi) = z_range(tighten(&board, &q, 0.5, true));
+        assert!((lo - 2.0).abs() < 1e-9 && (hi - 2.5).abs() < 1e-9, "{lo} {hi}");
     }
 }

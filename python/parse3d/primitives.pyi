@@ -9,11 +9,14 @@ def fit(
     resolution: int = 40,
     symmetry: bool = True,
     fill_enclosed: bool = False,
+    tighten_to_layers: bool = False,
 ) -> dict[str, Any]:
     """Parses ``points`` (N x 3 float32 or float64, metres) into at most ``max_primitives`` cuboids.
 
     ``resolution`` voxels span the longest side of the working grid; ``fill_enclosed`` counts the space a closed
-    surface encloses as shape (for surface scans of closed objects).
+    surface encloses as shape (for surface scans of closed objects); ``tighten_to_layers`` takes each face to the
+    outermost filled layer of the points it explains, so boxes get their part's thickness (a higher IoU with both
+    sides voxelised, a lower one by the seed's centre-inside protocol).
 
     Returns a dict with ``size`` (M x 3 full edge lengths), ``centre`` (M x 3), ``rotation``
     (M x 3 x 3 world_from_box), ``euler_zyx`` (M x 3 radians), ``points`` (M int64), ``mirror_of``

@@ -29,6 +29,18 @@ def test_fit_explains_the_slabs_and_is_deterministic():
     assert (a["assignment"] >= 0).sum() == a["points"].sum()
 
 
+def test_tightening_to_layers_only_takes_faces_in():
+    pts = _slabs()
+    # Leg ends under the seat slab, within half a working voxel of it.
+    legs = np.array([[x, y, -0.01] for x in (0.0, 0.58) for y in (0.0, 0.4)], np.float32)
+    pts = np.concatenate([pts, legs])
+    a = primitives.fit(pts, seed=3)
+    b = primitives.fit(pts, seed=3, tighten_to_layers=True)
+    assert a["size"].shape == b["size"].shape
+    assert np.all(b["size"] <= a["size"] + 1e-9)
+    assert b["size"].min() > 0.0
+
+
 def test_bad_clouds_raise_value_error():
     with pytest.raises(ValueError):
         primitives.fit(np.zeros((0, 3), np.float32))

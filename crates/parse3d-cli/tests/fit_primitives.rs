@@ -47,6 +47,25 @@ fn an_l_shaped_mesh_is_fitted_written_and_scored() {
     let score: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
     assert!(score["iou_30"].as_f64().unwrap() > 0.3, "{score}");
     assert!(score["iou_30_voxelised"].as_f64().unwrap() > 0.3, "{score}");
+    // Tightened to layers: the same boxes, none larger.
+    let tight = dir.path().join("tight");
+    let run = bin()
+        .arg("fit-primitives")
+        .arg(&obj)
+        .arg("-o")
+        .arg(&tight)
+        .args(["--max", "6", "--seed", "2", "--tighten-to-layers"])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tight.join("primitives.json")).unwrap()).unwrap();
+    let layered = doc["primitives"].as_array().unwrap();
+    assert_eq!(layered.len(), prims.len());
+    for (a, b) in prims.iter().zip(layered) {
+        let size = |p: &serde_json::Value, k: usize| p["size"][k].as_f64().unwrap();
+        assert!((0..3).all(|k| size(b, k) <= size(a, k) + 1e-9), "{a} / {b}");
+    }
 }
 
 #[test]

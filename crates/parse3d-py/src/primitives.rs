@@ -32,7 +32,9 @@ fn primitives_err(e: PrimitivesError) -> PyErr {
 /// `centre` (M x 3), `rotation` (M x 3 x 3 world_from_box), `euler_zyx` (M x 3, radians), `points` (M ints, the
 /// points each explains), `mirror_of` (M ints, -1 for none), `assignment` (N int64, -1 for none) and `coverage`.
 #[pyfunction]
-#[pyo3(signature = (points, max_primitives = 12, seed = 0, resolution = 40, symmetry = true, fill_enclosed = false))]
+#[pyo3(signature = (points, max_primitives = 12, seed = 0, resolution = 40, symmetry = true, fill_enclosed = false,
+    tighten_to_layers = false))]
+#[allow(clippy::too_many_arguments)]
 fn fit<'py>(
     py: Python<'py>,
     points: &Bound<'py, PyAny>,
@@ -41,9 +43,18 @@ fn fit<'py>(
     resolution: usize,
     symmetry: bool,
     fill_enclosed: bool,
+    tighten_to_layers: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let pts = points_of(points, "points")?;
-    let params = ParseParams { max_primitives, seed, resolution, symmetry, fill_enclosed, ..ParseParams::default() };
+    let params = ParseParams {
+        max_primitives,
+        seed,
+        resolution,
+        symmetry,
+        fill_enclosed,
+        tighten_to_layers,
+        ..ParseParams::default()
+    };
     let r = py.detach(|| parse(&pts, &params)).map_err(primitives_err)?;
     let m = r.primitives.len();
     let out = PyDict::new(py);

@@ -32,6 +32,10 @@ pub struct Args {
     /// Count the space a closed surface encloses as shape (for surface scans of closed objects).
     #[arg(long)]
     pub fill_enclosed: bool,
+    /// Tighten each face to the outermost filled layer of the points it explains: boxes take their part's
+    /// thickness (a higher IoU with both sides voxelised, a lower one by the seed's centre-inside protocol).
+    #[arg(long)]
+    pub tighten_to_layers: bool,
     /// Depth maps: their encoding and intrinsics.
     #[command(flatten)]
     pub depth_camera: DepthCamera,
@@ -65,6 +69,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         seed: args.seed,
         resolution: args.resolution,
         fill_enclosed: args.fill_enclosed,
+        tighten_to_layers: args.tighten_to_layers,
         ..ParseParams::default()
     };
     let start = std::time::Instant::now();

@@ -115,12 +115,14 @@ def rigid_pair(n: int, seed: int):
     return src, dst, gt
 
 
-def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: float, error, fixed: int = 0) -> None:
+def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: float, error, fixed: int = 0,
+             absolute: bool = False) -> None:
     """Times Open3D's and parse3d's point-to-point and point-to-plane ICP of `src` onto `dst` from the identity
     (30 iterations at most, the same criteria), and reports `error(T)` of each final `dst_from_src`.
 
-    The criteria have the same numbers but not the same meaning: Open3D stops when fitness and RMSE change by
-    less than them in absolute terms, parse3d when they change by less than them relative to their values. With
+    By default the criteria have the same numbers but not the same meaning: Open3D stops when fitness and RMSE
+    change by less than them in absolute terms, parse3d (its defaults) when they change by less than them relative
+    to their values. With `absolute`, parse3d gets them as its absolute tolerances, Open3D's meaning. With
     `fixed` > 0 both sides run exactly `fixed` updates instead (Open3D with zero tolerances, parse3d capped below
     the iteration at which its own criteria stop it), so the work compared is the same."""
     import open3d as o3d
@@ -145,8 +147,12 @@ def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: fl
             return reg.registration_icp(s, target, max_d, np.eye(4), est, criteria)
 
         t_peer, r_peer = median_time(peer, repeat)
+        tolerances = {}
+        if absolute:
+            tolerances = dict(relative_fitness=0.0, relative_rmse=0.0, absolute_fitness=tol, absolute_rmse=tol)
         t_ours, ours = median_time(
-            lambda: p3d.geometry.icp(src, dst, mode=mode.replace("_", "-"), max_distance=max_d, max_iterations=iters),
+            lambda: p3d.geometry.icp(src, dst, mode=mode.replace("_", "-"), max_distance=max_d, max_iterations=iters,
+                                     **tolerances),
             repeat,
         )
         if fixed and ours.iterations != fixed:
@@ -156,7 +162,8 @@ def icp_rows(p3d, repeat, name: str, src: np.ndarray, dst: np.ndarray, max_d: fl
                f"{r_peer.fitness:.4f}, parse3d {ours.fitness:.4f}; "
                f"{error(np.asarray(r_peer.transformation), ours.dst_from_src)}")
         note = " (both times include the target normals)" if mode == "point_to_plane" else ""
-        label = f"ICP {mode}, {name}" + (f", {fixed} it." if fixed else "")
+        label = f"ICP {mode}, {name}" + (f", {fixed} it." if fixed else "") + (", Open3D's criteria" if absolute else "")
+        acc += f"; updates: parse3d {ours.iterations}"
         report(label, "open3d", t_peer, t_ours, acc + note)
 
 
@@ -209,6 +216,8 @@ def case_icp_real(p3d, repeat):
                 f"({len(src)} -> {len(dst)} points)")
 
     icp_rows(p3d, repeat, "Redwood 4->0", src, dst, 0.05, error)
+    # The same tolerances in Open3D's meaning (absolute changes) on both sides.
+    icp_rows(p3d, repeat, "Redwood 4->0", src, dst, 0.05, error, absolute=True)
     # Open3D's own criteria stop its point-to-plane run after 12 updates here: the same 12 on both sides.
     icp_rows(p3d, repeat, "Redwood 4->0", src, dst, 0.05, error, fixed=12)
 

@@ -121,8 +121,15 @@ pub struct IcpParams {
     /// Stop when the RMSE changes by less than this fraction of itself (default 1e-6).
     ///
     /// Both tolerances are relative. Open3D's `ICPConvergenceCriteria` compares its `relative_*` values with
-    /// absolute changes. To stop where Open3D would on an RMSE of about `r` metres, use its value divided by `r`.
+    /// absolute changes: to stop where Open3D would, pass its values as [`IcpParams::absolute_fitness`] and
+    /// [`IcpParams::absolute_rmse`].
     pub relative_rmse: f64,
+    /// Also stop when the fitness changes by at most this much and the RMSE by at most
+    /// [`IcpParams::absolute_rmse`], as Open3D's criteria do (>= 0; default 0: off unless either is set).
+    pub absolute_fitness: f64,
+    /// Also stop when the RMSE changes by at most this many metres and the fitness by at most
+    /// [`IcpParams::absolute_fitness`] (>= 0; default 0: off unless either is set).
+    pub absolute_rmse: f64,
     /// The starting pose `dst_from_src` (default identity).
     pub initial: Matrix4<f64>,
 }
@@ -135,9 +142,19 @@ impl Default for IcpParams {
             max_iterations: 30,
             relative_fitness: 1e-6,
             relative_rmse: 1e-6,
+            absolute_fitness: 0.0,
+            absolute_rmse: 0.0,
             initial: Matrix4::identity(),
         }
     }
+}
+
+/// Whether changes of `df` in the fitness (from `f`) and `dr` in the RMSE (from `r`) meet the stopping criteria:
+/// both relative tolerances, or both absolute ones when either is set.
+fn converged(params: &IcpParams, df: f64, f: f64, dr: f64, r: f64) -> bool {
+    let relative = df <= params.relative_fitness * f && dr <= params.relative_rmse * r.max(f64::MIN_POSITIVE);
+    let absolute_on = params.absolute_fitness > 0.0 || params.absolute_rmse > 0.0;
+    relative || (absolute_on && df <= params.absolute_fitness && dr <= params.absolute_rmse)
 }
 
 /// The outcome of a registration.
@@ -439,9 +456,12 @@ impl<'a> IcpTarget<'a> {
         if params.max_iterations == 0 {
             return Err(CloudError::invalid("icp max iterations", "expected at least 1, found 0"));
         }
-        for (what, v) in
-            [("icp relative fitness", params.relative_fitness), ("icp relative rmse", params.relative_rmse)]
-        {
+        for (what, v) in [
+            ("icp relative fitness", params.relative_fitness),
+            ("icp relative rmse", params.relative_rmse),
+            ("icp absolute fitness", params.absolute_fitness),
+            ("icp absolute rmse", params.absolute_rmse),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(CloudError::invalid(what, format!("expected a finite value >= 0, found {v}")));
             }
@@ -491,8 +511,7 @@ impl<'a> IcpTarget<'a> {
             let fitness = acc.count as f64 / n_src;
             let rmse = (acc.sq_err / acc.count as f64).sqrt();
             if let Some((pf, pr)) = prev
-                && (fitness - pf).abs() <= params.relative_fitness * pf
-                && (rmse - pr).abs() <= params.relative_rmse * pr.max(f64::MIN_POSITIVE)
+                && converged(params, (fitness - pf).abs(), pf, (rmse - pr).abs(), pr)
             {
                 break;
             }
@@ -691,6 +710,32 @@ mod tests {
     }
 
     #[test]
+    fn absolute_tolerances_stop_as_open3d_does_and_are_off_by_default() {
+        let dst = box_surface(5000, 3);
+        let want = pose(0.08, [0.0, 0.0, 1.0], [0.02, -0.01, 0.01]);
+        let src: Vec<[f32; 3]> = dst.iter().map(|p| transform_point_f32(&invert_rigid(&want), p)).collect();
+        let base = IcpParams { max_correspondence_distance: 0.2, max_iterations: 100, ..Default::default() };
+        let strict = register(&src, &dst, &base).unwrap();
+        // Relative tolerances only (the default) and absolute ones of zero are the same.
+        let zero = register(&src, &dst, &IcpParams { absolute_fitness: 0.0, absolute_rmse: 0.0, ..base }).unwrap();
+        assert_eq!(strict, zero);
+        // Loose absolute tolerances stop earlier, once the changes fall under them.
+        let loose = IcpParams {
+            relative_fitness: 0.0,
+            relative_rmse: 0.0,
+            absolute_fitness: 1e-3,
+            absolute_rmse: 1e-4,
+            ..base
+        };
+        let early = register(&src, &dst, &loose).unwrap();
+        assert!(early.iterations < strict.iterations, "{} vs {}", early.iterations, strict.iterations);
+        assert!((1..=100).contains(&early.iterations));
+        // Absolute tolerances as large as the first change stop after one update.
+        let huge = register(&src, &dst, &IcpParams { absolute_fitness: 1.0, absolute_rmse: 1.0, ..loose }).unwrap();
+        assert_eq!(huge.iterations, 1);
+    }
+
+    #[test]
     fn translation_yaw_mode_turns_about_z_only() {
         let dst = box_surface(5000, 3);
         let want = pose(0.15, [0.0, 0.0, 1.0], [0.03, -0.02, 0.01]);
@@ -755,6 +800,8 @@ mod tests {
         assert!(register(&dst, &dst, &IcpParams { max_correspondence_distance: -1.0, ..base }).is_err());
         assert!(register(&dst, &dst, &IcpParams { max_iterations: 0, ..base }).is_err());
         assert!(register(&dst, &dst, &IcpParams { relative_rmse: f64::NAN, ..base }).is_err());
+        assert!(register(&dst, &dst, &IcpParams { absolute_rmse: -1e-3, ..base }).is_err());
+        assert!(register(&dst, &dst, &IcpParams { absolute_fitness: f64::INFINITY, ..base }).is_err());
         assert!(register(&[], &dst, &base).is_err());
         assert!(register(&[[f32::NAN; 3]], &dst, &base).is_err());
         let target = IcpTarget::new(&dst).unwrap();

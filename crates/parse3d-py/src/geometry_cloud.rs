@@ -196,7 +196,9 @@ impl PyIcpResult {
 /// "point-to-plane" (target normals from 6 neighbours), "translation" or
 /// "translation-yaw" (a turn about z and a translation).
 #[pyfunction]
-#[pyo3(signature = (src, dst, mode = "point-to-point", max_distance = 0.05, max_iterations = 30, init = None))]
+#[pyo3(signature = (src, dst, mode = "point-to-point", max_distance = 0.05, max_iterations = 30, init = None,
+    relative_fitness = 1e-6, relative_rmse = 1e-6, absolute_fitness = 0.0, absolute_rmse = 0.0))]
+#[allow(clippy::too_many_arguments)]
 fn icp(
     py: Python<'_>,
     src: &Bound<'_, PyAny>,
@@ -205,11 +207,23 @@ fn icp(
     max_distance: f32,
     max_iterations: usize,
     init: Option<PyReadonlyArray2<'_, f64>>,
+    relative_fitness: f64,
+    relative_rmse: f64,
+    absolute_fitness: f64,
+    absolute_rmse: f64,
 ) -> PyResult<PyIcpResult> {
     let mode: IcpMode = mode.parse().map_err(cloud_err)?;
     let (src, dst) = (points_of(src, "src")?, points_of(dst, "dst")?);
-    let mut params =
-        IcpParams { mode, max_correspondence_distance: max_distance, max_iterations, ..Default::default() };
+    let mut params = IcpParams {
+        mode,
+        max_correspondence_distance: max_distance,
+        max_iterations,
+        relative_fitness,
+        relative_rmse,
+        absolute_fitness,
+        absolute_rmse,
+        ..Default::default()
+    };
     if let Some(m) = init {
         params.initial = crate::convert::matrix4(&m, "init")?;
     }

@@ -411,6 +411,7 @@ fn refine(
         relative_fitness: 1e-4,
         relative_rmse: 1e-4,
         initial: Matrix4::identity(),
+        ..IcpParams::default()
     };
     let entry = &index.entries[candidates[pose.candidate]];
     let mesh = shape(index, entry);

@@ -75,6 +75,13 @@ def test_icp_recovers_a_rigid_motion():
         np.testing.assert_allclose(t[:3, 3], [0.02, -0.01, 0.01], atol=2e-3)
         assert fit.inlier_rmse < 0.01 and fit.fitness == 1.0 and fit.correspondences == len(src)
         assert 1 <= fit.iterations <= 100
+    # Open3D's criteria in Open3D's meaning (absolute changes) stop no later than the relative defaults.
+    strict = geometry.icp(src, dst, max_distance=0.2, max_iterations=100)
+    loose = geometry.icp(src, dst, max_distance=0.2, max_iterations=100, relative_fitness=0.0, relative_rmse=0.0,
+                         absolute_fitness=1e-3, absolute_rmse=1e-4)
+    assert 1 <= loose.iterations < strict.iterations
+    with pytest.raises(ValueError, match="absolute rmse"):
+        geometry.icp(src, dst, absolute_rmse=-1.0)
     with pytest.raises(ValueError, match="mode"):
         geometry.icp(src, dst, mode="nope")
     with pytest.raises(ValueError, match="correspondences"):

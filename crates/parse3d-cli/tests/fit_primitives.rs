@@ -3,13 +3,36 @@
 // Helpers outside #[test] functions unwrap too: a failure there is a test failure.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::Command;
+use std::path::Path;
+use std::process::{Command, Output};
 
 use parse3d_core::TriMesh;
 use parse3d_core::mesh::transform::merged;
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_parse3d"))
+}
+
+/// `parse3d fit-primitives IN -o OUT --max 6 --seed 2` with `extra` arguments, checked to succeed.
+fn fit(input: &Path, out: &Path, extra: &[&str]) -> Output {
+    let run = bin()
+        .arg("fit-primitives")
+        .arg(input)
+        .arg("-o")
+        .arg(out)
+        .args(["--max", "6", "--seed", "2"])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    run
+}
+
+/// The primitives of `DIR/primitives.json`.
+fn primitives(dir: &Path) -> Vec<serde_json::Value> {
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("primitives.json")).unwrap()).unwrap();
+    doc["primitives"].as_array().unwrap().clone()
 }
 
 #[test]
@@ -21,21 +44,11 @@ fn an_l_shaped_mesh_is_fitted_written_and_scored() {
     let obj = dir.path().join("l.obj");
     parse3d_core::mesh::write_obj(&mesh, &obj).unwrap();
     let out = dir.path().join("out");
-    let run = bin()
-        .arg("fit-primitives")
-        .arg(&obj)
-        .arg("-o")
-        .arg(&out)
-        .args(["--max", "6", "--seed", "2", "--json"])
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let run = fit(&obj, &out, &["--json"]);
     for f in ["primitives.json", "primitives.glb", "assignment.npy"] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("primitives.json")).unwrap()).unwrap();
-    let prims = doc["primitives"].as_array().unwrap();
+    let prims = primitives(&out);
     assert!(!prims.is_empty() && prims.len() <= 6);
     let printed: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
     assert_eq!(printed["primitives"].as_u64(), Some(prims.len() as u64), "{printed}");
@@ -49,20 +62,10 @@ fn an_l_shaped_mesh_is_fitted_written_and_scored() {
     assert!(score["iou_30_voxelised"].as_f64().unwrap() > 0.3, "{score}");
     // Tightened to layers: the same boxes, none larger.
     let tight = dir.path().join("tight");
-    let run = bin()
-        .arg("fit-primitives")
-        .arg(&obj)
-        .arg("-o")
-        .arg(&tight)
-        .args(["--max", "6", "--seed", "2", "--tighten-to-layers"])
-        .output()
-        .unwrap();
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
-    let doc: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tight.join("primitives.json")).unwrap()).unwrap();
-    let layered = doc["primitives"].as_array().unwrap();
+    fit(&obj, &tight, &["--tighten-to-layers"]);
+    let layered = primitives(&tight);
     assert_eq!(layered.len(), prims.len());
-    for (a, b) in prims.iter().zip(layered) {
+    for (a, b) in prims.iter().zip(&layered) {
         let size = |p: &serde_json::Value, k: usize| p["size"][k].as_f64().unwrap();
         assert!((0..3).all(|k| size(b, k) <= size(a, k) + 1e-9), "{a} / {b}");
     }

@@ -76,7 +76,7 @@ pub const LAYER: f64 = 0.25;
 
 /// `p` with each face moved inward to the outermost of the input points
 /// (grid units) it contains within `tol`, in its own frame, or with
-/// `layers`, to the outermost layer of them ([`outer_layer`]); a box that
+/// `layers`, to the outermost layer of them (`outer_layer`); a box that
 /// contains none is returned as it is, no face moves out, and no half-size
 /// drops below a quarter voxel.
 ///
@@ -95,31 +95,40 @@ pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64, layers: bool) -> Bo
     let r = p.rotation();
     let c = Vector3::from(p.centre());
     let h = p.half_sizes();
-    let mut local: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    for x in points {
-        let l = r.transpose() * (Vector3::new(x[0], x[1], x[2]) - c);
-        if (0..3).all(|k| l[k].abs() <= h[k] + tol) {
+    let rt = r.transpose();
+    let inside = points
+        .iter()
+        .map(|x| rt * (Vector3::new(x[0], x[1], x[2]) - c))
+        .filter(|l| (0..3).all(|k| l[k].abs() <= h[k] + tol));
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    if layers {
+        let mut local: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+        for l in inside {
             for (k, axis) in local.iter_mut().enumerate() {
                 axis.push(l[k]);
             }
         }
-    }
-    if local[0].is_empty() {
-        return *p;
-    }
-    let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
-    for (k, axis) in local.iter_mut().enumerate() {
-        axis.sort_unstable_by(f64::total_cmp);
-        let (first, last) = (axis[0], axis[axis.len() - 1]);
-        let (outer_lo, outer_hi) = if layers {
+        for (k, axis) in local.iter_mut().enumerate() {
+            if axis.is_empty() {
+                return *p;
+            }
+            axis.sort_unstable_by(f64::total_cmp);
             let down: Vec<f64> = axis.iter().rev().copied().collect();
-            (outer_layer(axis, -1.0), outer_layer(&down, 1.0))
-        } else {
-            (first, last)
-        };
-        hi[k] = outer_hi.min(h[k]);
-        lo[k] = outer_lo.max(-h[k]);
+            (lo[k], hi[k]) = (outer_layer(axis, -1.0), outer_layer(&down, 1.0));
+        }
+    } else {
+        for l in inside {
+            for k in 0..3 {
+                lo[k] = lo[k].min(l[k]);
+                hi[k] = hi[k].max(l[k]);
+            }
+        }
+        if !lo[0].is_finite() {
+            return *p;
+        }
     }
+    let (lo, hi): ([f64; 3], [f64; 3]) =
+        (std::array::from_fn(|k| lo[k].max(-h[k])), std::array::from_fn(|k| hi[k].min(h[k])));
     let half: [f64; 3] = std::array::from_fn(|k| (0.5 * (hi[k] - lo[k])).max(MIN_TIGHT_HALF));
     let centre = c + r * Vector3::new(0.5 * (hi[0] + lo[0]), 0.5 * (hi[1] + lo[1]), 0.5 * (hi[2] + lo[2]));
     BoxParams::from_half_sizes(half, [centre[0], centre[1], centre[2]], p.angles())
@@ -132,7 +141,7 @@ pub fn tighten(p: &BoxParams, points: &[[f64; 3]], tol: f64, layers: bool) -> Bo
 /// the points a layer holds on average over the span of `v`. The search stops
 /// at the median, and the outermost point is the answer when no layer
 /// qualifies before it. `v` must not be empty.
-pub fn outer_layer(v: &[f64], side: f64) -> f64 {
+fn outer_layer(v: &[f64], side: f64) -> f64 {
     let n = v.len();
     let span = (side * (v[0] - v[n - 1])).max(LAYER);
     let need = MIN_SLAB_FILL * n as f64 * LAYER / span;

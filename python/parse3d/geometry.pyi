@@ -56,17 +56,18 @@ def icp(
     max_distance: float = 0.05,
     max_iterations: int = 30,
     init: npt.NDArray[np.float64] | None = None,
-    relative_fitness: float = 1e-6,
-    relative_rmse: float = 1e-6,
-    absolute_fitness: float = 0.0,
-    absolute_rmse: float = 0.0,
+    relative_fitness: float | None = None,
+    relative_rmse: float | None = None,
+    absolute_fitness: float | None = None,
+    absolute_rmse: float | None = None,
 ) -> IcpResult:
     """Rigid ICP from the 4 x 4 ``init`` pose (identity when omitted). ``mode``: "point-to-point",
     "point-to-plane", "translation" or "translation-yaw" (a turn about z and a translation).
 
     It stops when the fitness and the RMSE both change by less than ``relative_fitness`` and ``relative_rmse``
-    of themselves, or, when either absolute tolerance is set, by at most ``absolute_fitness`` and
-    ``absolute_rmse`` (metres): Open3D's ``ICPConvergenceCriteria`` values mean the absolute ones."""
+    of themselves (1e-6 each when omitted), or, when either absolute tolerance is set, by at most
+    ``absolute_fitness`` and ``absolute_rmse`` (metres; off when omitted): Open3D's ``ICPConvergenceCriteria``
+    values mean the absolute ones."""
 
 def save_cloud(path: str | os.PathLike[str], points: _Points, normals: npt.ArrayLike | None = None) -> None:
     """Writes points (and normals) as binary PLY (``.ply``) or XYZ text (``.xyz``, ``.txt``, ``.pts``)."""

@@ -155,15 +155,29 @@ impl ShapeGrid {
 /// Adds the voxels that the occupied ones enclose (module docs).
 pub fn fill_enclosed(occupied: &mut [bool], dims: [usize; 3], radius: usize) {
     let dilated = dilate(occupied, dims, radius);
+    let outside = reachable_from_border(&dilated, dims);
+    let enclosed: Vec<bool> = dilated.iter().zip(&outside).map(|(&d, &o)| !d && !o).collect();
+    if !enclosed.contains(&true) {
+        return;
+    }
+    for (o, e) in occupied.iter_mut().zip(dilate(&enclosed, dims, radius)) {
+        *o |= e;
+    }
+}
+
+/// The voxels of a `dims` grid (flat index `(i·dims[1] + j)·dims[2] + k`)
+/// that a 6-connected walk from the grid's border reaches without entering a
+/// `blocked` voxel.
+pub fn reachable_from_border(blocked: &[bool], dims: [usize; 3]) -> Vec<bool> {
     let idx = |i: usize, j: usize, k: usize| (i * dims[1] + j) * dims[2] + k;
-    let mut outside = vec![false; occupied.len()];
+    let mut reached = vec![false; blocked.len()];
     let mut stack = Vec::new();
     for i in 0..dims[0] {
         for j in 0..dims[1] {
             for k in 0..dims[2] {
                 let border = i == 0 || j == 0 || k == 0 || i + 1 == dims[0] || j + 1 == dims[1] || k + 1 == dims[2];
-                if border && !dilated[idx(i, j, k)] {
-                    outside[idx(i, j, k)] = true;
+                if border && !blocked[idx(i, j, k)] {
+                    reached[idx(i, j, k)] = true;
                     stack.push([i, j, k]);
                 }
             }
@@ -181,20 +195,14 @@ pub fn fill_enclosed(occupied: &mut [bool], dims: [usize; 3], radius: usize) {
                     continue;
                 }
                 let c = idx(n[0], n[1], n[2]);
-                if !dilated[c] && !outside[c] {
-                    outside[c] = true;
+                if !blocked[c] && !reached[c] {
+                    reached[c] = true;
                     stack.push(n);
                 }
             }
         }
     }
-    let enclosed: Vec<bool> = dilated.iter().zip(&outside).map(|(&d, &o)| !d && !o).collect();
-    if !enclosed.contains(&true) {
-        return;
-    }
-    for (o, e) in occupied.iter_mut().zip(dilate(&enclosed, dims, radius)) {
-        *o |= e;
-    }
+    reached
 }
 
 /// `set` dilated by a cube of side `2·radius + 1` (three separable passes).

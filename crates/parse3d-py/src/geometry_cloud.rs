@@ -194,10 +194,11 @@ impl PyIcpResult {
 /// Returns an `IcpResult` (`dst_from_src`, `fitness`, `inlier_rmse`,
 /// `correspondences`, `iterations`). `mode` is "point-to-point",
 /// "point-to-plane" (target normals from 6 neighbours), "translation" or
-/// "translation-yaw" (a turn about z and a translation).
+/// "translation-yaw" (a turn about z and a translation). Omitted
+/// tolerances take `IcpParams`' defaults.
 #[pyfunction]
 #[pyo3(signature = (src, dst, mode = "point-to-point", max_distance = 0.05, max_iterations = 30, init = None,
-    relative_fitness = 1e-6, relative_rmse = 1e-6, absolute_fitness = 0.0, absolute_rmse = 0.0))]
+    relative_fitness = None, relative_rmse = None, absolute_fitness = None, absolute_rmse = None))]
 #[allow(clippy::too_many_arguments)]
 fn icp(
     py: Python<'_>,
@@ -207,22 +208,23 @@ fn icp(
     max_distance: f32,
     max_iterations: usize,
     init: Option<PyReadonlyArray2<'_, f64>>,
-    relative_fitness: f64,
-    relative_rmse: f64,
-    absolute_fitness: f64,
-    absolute_rmse: f64,
+    relative_fitness: Option<f64>,
+    relative_rmse: Option<f64>,
+    absolute_fitness: Option<f64>,
+    absolute_rmse: Option<f64>,
 ) -> PyResult<PyIcpResult> {
     let mode: IcpMode = mode.parse().map_err(cloud_err)?;
     let (src, dst) = (points_of(src, "src")?, points_of(dst, "dst")?);
+    let defaults = IcpParams::default();
     let mut params = IcpParams {
         mode,
         max_correspondence_distance: max_distance,
         max_iterations,
-        relative_fitness,
-        relative_rmse,
-        absolute_fitness,
-        absolute_rmse,
-        ..Default::default()
+        relative_fitness: relative_fitness.unwrap_or(defaults.relative_fitness),
+        relative_rmse: relative_rmse.unwrap_or(defaults.relative_rmse),
+        absolute_fitness: absolute_fitness.unwrap_or(defaults.absolute_fitness),
+        absolute_rmse: absolute_rmse.unwrap_or(defaults.absolute_rmse),
+        ..defaults
     };
     if let Some(m) = init {
         params.initial = crate::convert::matrix4(&m, "init")?;

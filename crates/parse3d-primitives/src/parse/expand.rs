@@ -29,7 +29,7 @@ use nalgebra::{Matrix3, Vector3};
 use super::CONTAIN_TOL;
 use super::symmetry::SymmetryPlane;
 use crate::field::BoxParams;
-use crate::grid::ShapeGrid;
+use crate::grid::{ShapeGrid, reachable_from_border};
 
 /// How far a face may move out beyond where the parse left it (voxels).
 pub const REACH: f64 = 2.0;
@@ -310,39 +310,26 @@ impl Expander<'_> {
 /// The labels of the grid's voxels: the shape, and the empty space split into
 /// what the border reaches (6-connected) and what the shape encloses.
 fn labels(grid: &ShapeGrid) -> Vec<Label> {
-    let [nx, ny, nz] = grid.dims;
-    let flat = |i: usize, j: usize, k: usize| (i * ny + j) * nz + k;
-    let mut labels = vec![Label::Enclosed; nx * ny * nz];
+    let [_, ny, nz] = grid.dims;
+    let mut shape = vec![false; grid.dims.iter().product()];
     for c in &grid.positive {
         let [i, j, k] = c.map(|v| v as usize);
-        labels[flat(i, j, k)] = Label::Shape;
+        shape[(i * ny + j) * nz + k] = true;
     }
-    let mut stack = Vec::new();
-    for i in 0..nx {
-        for j in 0..ny {
-            for k in 0..nz {
-                let border = i == 0 || j == 0 || k == 0 || i == nx - 1 || j == ny - 1 || k == nz - 1;
-                if border && labels[flat(i, j, k)] == Label::Enclosed {
-                    labels[flat(i, j, k)] = Label::Outside;
-                    stack.push([i, j, k]);
-                }
+    let outside = reachable_from_border(&shape, grid.dims);
+    shape
+        .iter()
+        .zip(&outside)
+        .map(|(&s, &o)| {
+            if s {
+                Label::Shape
+            } else if o {
+                Label::Outside
+            } else {
+                Label::Enclosed
             }
-        }
-    }
-    while let Some([i, j, k]) = stack.pop() {
-        let steps = [[-1i64, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0], [0, 0, -1], [0, 0, 1]];
-        for d in steps {
-            let n = [i as i64 + d[0], j as i64 + d[1], k as i64 + d[2]];
-            if n.iter().zip(grid.dims).all(|(&v, m)| v >= 0 && (v as usize) < m) {
-                let [a, b, c] = n.map(|v| v as usize);
-                if labels[flat(a, b, c)] == Label::Enclosed {
-                    labels[flat(a, b, c)] = Label::Outside;
-                    stack.push([a, b, c]);
-                }
-            }
-        }
-    }
-    labels
+        })
+        .collect()
 }
 
 /// The expanded boxes (grid units), in the order of `boxes`; see the module
